@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Render every .gltf/.glb/.obj under the given folder at a tiny size. Fails on a crash,
+# a panic, a non-zero exit that is not a clear "unsupported" error, or a NaN/Inf/negative
+# pixel in the linear EXR. Prints a table of what happened to each file.
+set -uo pipefail
+root=${1:?usage: conformance.sh ASSET_DIR}
+bin=${BRUME_BIN:-target/release/brume}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+fail=0; ok=0; unsupported=0
+while IFS= read -r -d '' f; do
+  log="$out/log.txt"
+  rm -f "$out/img.exr" "$out/img.png"
+  if timeout 300 "$bin" render "$f" --width 32 --height 24 --spp 2 -q \
+        -o "$out/img.png" --exr "$out/img.exr" >"$log" 2>&1; then
+    if ! "$bin" stats "$out/img.exr" --require-finite >>"$log" 2>&1; then
+      echo "FAIL (bad pixels)  $f"; sed 's/^/    /' "$log"; fail=$((fail+1)); continue
+    fi
+    echo "ok                 $f"; ok=$((ok+1))
+  else
+    rc=$?
+    if grep -q "panicked" "$log" || [ $rc -gt 1 ]; then
+      echo "FAIL (crash rc=$rc) $f"; sed 's/^/    /' "$log"; fail=$((fail+1))
+    elif grep -qi "unsupported" "$log"; then
+      echo "unsupported        $f: $(head -n1 "$log")"; unsupported=$((unsupported+1))
+    else
+      echo "FAIL (error)       $f"; sed 's/^/    /' "$log"; fail=$((fail+1))
+    fi
+  fi
+done < <(find "$root" -type f \( -iname '*.gltf' -o -iname '*.glb' -o -iname '*.obj' \) -print0 | sort -z)
+echo "conformance: $ok ok, $unsupported unsupported, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,118 @@
+//! ECS components and resources the pipeline uses. Geometry lives in components; camera,
+//! settings, film and the packed per-ray data live in resources.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use bevy_ecs::prelude::*;
+use glam::{Mat4, Vec3};
+
+use crate::accel::SceneGeometry;
+use crate::camera::Camera;
+use crate::film::Film;
+use crate::lights::LightSet;
+use crate::material::MaterialTable;
+use crate::scene::{CameraDesc, Light, LoadedScene, Material, MeshData, SceneInfo, Texture};
+
+/// A triangle mesh (local space, shared between instances).
+#[derive(Component, Clone, Debug)]
+pub struct Mesh(pub Arc<MeshData>);
+
+/// Local → world transform of an entity.
+#[derive(Component, Clone, Copy, Debug)]
+pub struct Transform(pub Mat4);
+
+/// A punctual light (KHR_lights_punctual semantics, world space).
+#[derive(Component, Clone, Debug)]
+pub struct PunctualLight(pub Light);
+
+/// A camera from the scene file or asset.
+#[derive(Component, Clone, Debug)]
+pub struct SceneCamera(pub CameraDesc);
+
+/// Where the scene comes from.
+#[derive(Resource, Debug)]
+pub enum SceneSource {
+    /// Load this asset (.gltf, .glb, .obj) in the Load stage.
+    File(PathBuf),
+    /// Already loaded data (scene files, tests, built-in scenes).
+    Loaded(Box<LoadedScene>),
+}
+
+/// Materials and textures as loaded (before Build packs them).
+#[derive(Resource, Debug, Default)]
+pub struct SceneMaterials {
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// Textures.
+    pub textures: Vec<Texture>,
+}
+
+/// What the loaders reported.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct LoadReport(pub SceneInfo);
+
+/// A camera given explicitly (scene file `[camera]`), overriding file cameras.
+#[derive(Resource, Debug, Clone)]
+pub struct CameraOverride(pub Camera);
+
+/// Uniform background radiance, linear Rec.709 in film units (RGB (1,1,1) has film
+/// luminance 1). Absent: black.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct Background(pub Vec3);
+
+/// Packed triangles and BVH (built in Build).
+#[derive(Resource, Debug)]
+pub struct Geometry(pub SceneGeometry);
+
+/// Packed materials (built in Build).
+#[derive(Resource, Debug)]
+pub struct Materials(pub MaterialTable);
+
+/// The light sampler (built in Build).
+#[derive(Resource, Debug)]
+pub struct Lights(pub LightSet);
+
+/// The camera that renders (chosen in Build).
+#[derive(Resource, Debug, Clone)]
+pub struct ActiveCamera(pub Camera);
+
+/// The film being accumulated.
+#[derive(Resource, Debug)]
+pub struct FilmBuffer(pub Film);
+
+/// Progress of the Render stage.
+#[derive(Resource, Debug, Default, Clone, Copy)]
+pub struct RenderProgress {
+    /// Passes done.
+    pub passes: u32,
+    /// Samples per pixel done.
+    pub samples_done: u32,
+    /// Samples the next pass renders.
+    pub next_pass_samples: u32,
+    /// Rays traced so far.
+    pub rays: u64,
+}
+
+/// The developed image (Develop stage output).
+#[derive(Resource, Debug, Default, Clone)]
+pub struct DevelopedImage {
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// Linear Rec.709 radiance in film units (this is what the EXR holds).
+    pub linear: Vec<Vec3>,
+    /// 8-bit sRGB display image (tone-mapped; this is what the PNG holds).
+    pub display: Vec<[u8; 3]>,
+    /// Exposure multiplier applied before tone mapping.
+    pub exposure_scale: f32,
+}
+
+/// An error raised inside a pipeline stage; the driver stops and returns it.
+#[derive(Resource, Debug)]
+pub struct PipelineError(pub crate::Error);
+
+/// Notes for `brume info` and the CLI (default light added, camera chosen, ...).
+#[derive(Resource, Debug, Default, Clone)]
+pub struct BuildNotes(pub Vec<String>);

@@ -1,0 +1,209 @@
+//! The pipeline driver: [`Renderer`] owns a `bevy_ecs` [`World`] and runs the stages
+//! Load → Build → Render × passes → Develop → Output, each a schedule.
+//!
+//! Per-ray work never goes through ECS queries: Build packs what the hot loop needs into
+//! flat resources ([`Geometry`], [`Materials`], [`Lights`]) and the Render stage borrows
+//! them for one pass, parallelised with rayon inside the system.
+
+mod components;
+mod effects;
+mod schedule;
+mod settings;
+mod systems;
+
+use std::sync::Arc;
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
+use bevy_ecs::system::ScheduleSystem;
+
+pub use components::*;
+pub use effects::Effects;
+pub use schedule::{
+    Build, BuildSystems, Develop, DevelopSystems, Load, Output, Render, RenderSystems, Stage,
+};
+pub use settings::{DEFAULT_HEIGHT, DEFAULT_MAX_DEPTH, DEFAULT_SPP, DEFAULT_WIDTH, RenderSettings};
+pub use systems::{DEFAULT_SUN_LUX, WorkerPool, spawn_scene};
+
+use crate::Error;
+use crate::scene::LoadedScene;
+
+/// Owns the ECS world and runs the pipeline.
+///
+/// ```
+/// use brume::app::{Renderer, RenderSettings};
+/// let mut r = Renderer::new(RenderSettings { width: 8, height: 4, spp: 2, ..Default::default() });
+/// r.set_scene(brume::scene::LoadedScene::default());
+/// let stats = r.run().expect("an empty scene renders");
+/// assert_eq!(stats.samples_per_pixel, 2);
+/// ```
+#[derive(Debug)]
+pub struct Renderer {
+    world: World,
+}
+
+/// Summary of a finished render.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderStats {
+    /// Samples per pixel rendered.
+    pub samples_per_pixel: u32,
+    /// Rays traced.
+    pub rays: u64,
+    /// Wall time of the Render stage, s.
+    pub render_seconds: f64,
+    /// Rejected (non-finite or negative) samples.
+    pub bad_samples: u64,
+}
+
+impl Renderer {
+    /// A renderer with the built-in systems installed and `settings` as resource.
+    pub fn new(settings: RenderSettings) -> Self {
+        let mut world = World::new();
+        world.insert_resource(settings);
+        world.init_resource::<BuildNotes>();
+        let mut schedules = Schedules::default();
+        for label in
+            [Load.intern(), Build.intern(), Render.intern(), Develop.intern(), Output.intern()]
+        {
+            let mut s = Schedule::new(label);
+            s.set_executor(SingleThreadedExecutor::new());
+            schedules.insert(s);
+        }
+        schedules.configure_sets(
+            Build,
+            (
+                BuildSystems::Geometry,
+                BuildSystems::Camera,
+                BuildSystems::Lights,
+                BuildSystems::Finish,
+            )
+                .chain(),
+        );
+        schedules.configure_sets(Render, (RenderSystems::Trace, RenderSystems::AfterTrace).chain());
+        schedules.configure_sets(
+            Develop,
+            (DevelopSystems::Resolve, DevelopSystems::PostProcess, DevelopSystems::ToneMap).chain(),
+        );
+        schedules.add_systems(Load, systems::load_scene);
+        schedules.add_systems(Build, systems::build_geometry.in_set(BuildSystems::Geometry));
+        schedules.add_systems(Build, systems::choose_camera.in_set(BuildSystems::Camera));
+        schedules.add_systems(Build, systems::build_lights.in_set(BuildSystems::Lights));
+        schedules.add_systems(Build, systems::finish_build.in_set(BuildSystems::Finish));
+        schedules.add_systems(Render, systems::trace_pass.in_set(RenderSystems::Trace));
+        schedules.add_systems(Develop, systems::resolve_film.in_set(DevelopSystems::Resolve));
+        schedules.add_systems(Develop, systems::tone_map_image.in_set(DevelopSystems::ToneMap));
+        schedules.add_systems(Output, systems::write_outputs);
+        world.insert_resource(schedules);
+        Self { world }
+    }
+
+    /// The ECS world (resources: settings, film, camera, ...).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Mutable access to the world (insert resources such as [`Background`] or
+    /// [`CameraOverride`] before running).
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// Use already-loaded scene data.
+    pub fn set_scene(&mut self, scene: LoadedScene) -> &mut Self {
+        self.world.insert_resource(SceneSource::Loaded(Box::new(scene)));
+        self
+    }
+
+    /// Load this asset file in the Load stage.
+    pub fn set_scene_file(&mut self, path: impl Into<std::path::PathBuf>) -> &mut Self {
+        self.world.insert_resource(SceneSource::File(path.into()));
+        self
+    }
+
+    /// Add user systems to a stage. Order them against the stage's sets
+    /// ([`BuildSystems`], [`RenderSystems`], [`DevelopSystems`]).
+    pub fn add_systems<M>(
+        &mut self,
+        stage: Stage,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) -> &mut Self {
+        let mut schedules = self.world.resource_mut::<Schedules>();
+        match stage {
+            Stage::Load => schedules.add_systems(Load, systems),
+            Stage::Build => schedules.add_systems(Build, systems),
+            Stage::Render => schedules.add_systems(Render, systems),
+            Stage::Develop => schedules.add_systems(Develop, systems),
+            Stage::Output => schedules.add_systems(Output, systems),
+        };
+        self
+    }
+
+    fn run_stage(&mut self, label: impl ScheduleLabel) -> Result<(), Error> {
+        self.world.run_schedule(label);
+        match self.world.remove_resource::<PipelineError>() {
+            Some(e) => Err(e.0),
+            None => Ok(()),
+        }
+    }
+
+    fn ensure_pool(&mut self) -> Result<(), Error> {
+        if self.world.contains_resource::<WorkerPool>() {
+            return Ok(());
+        }
+        let threads = self.world.resource::<RenderSettings>().threads;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::Settings(format!("cannot start {threads} worker threads: {e}")))?;
+        self.world.insert_resource(WorkerPool(Arc::new(pool)));
+        Ok(())
+    }
+
+    /// Run Load and Build (validates the settings first).
+    pub fn prepare(&mut self) -> Result<(), Error> {
+        self.world.resource::<RenderSettings>().validate().map_err(Error::Settings)?;
+        self.ensure_pool()?;
+        self.run_stage(Load)?;
+        self.run_stage(Build)
+    }
+
+    /// Run one Render pass; returns `true` while samples remain.
+    pub fn render_pass(&mut self) -> Result<bool, Error> {
+        self.run_stage(Render)?;
+        let spp = self.world.resource::<RenderSettings>().spp;
+        Ok(self.world.resource::<RenderProgress>().samples_done < spp)
+    }
+
+    /// Run Develop and Output.
+    pub fn finish(&mut self) -> Result<(), Error> {
+        self.run_stage(Develop)?;
+        self.run_stage(Output)
+    }
+
+    /// The whole pipeline; `on_pass` is called after every pass (progress bars).
+    pub fn run_with_progress(
+        &mut self,
+        mut on_pass: impl FnMut(&RenderProgress),
+    ) -> Result<RenderStats, Error> {
+        self.prepare()?;
+        let start = std::time::Instant::now();
+        while self.render_pass()? {
+            on_pass(self.world.resource::<RenderProgress>());
+        }
+        on_pass(self.world.resource::<RenderProgress>());
+        let render_seconds = start.elapsed().as_secs_f64();
+        self.finish()?;
+        let progress = *self.world.resource::<RenderProgress>();
+        Ok(RenderStats {
+            samples_per_pixel: progress.samples_done,
+            rays: progress.rays,
+            render_seconds,
+            bad_samples: self.world.resource::<FilmBuffer>().0.bad_samples(),
+        })
+    }
+
+    /// The whole pipeline.
+    pub fn run(&mut self) -> Result<RenderStats, Error> {
+        self.run_with_progress(|_| {})
+    }
+}

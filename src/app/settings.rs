@@ -1,0 +1,87 @@
+//! Render settings: one resource holding everything a render needs that is not the scene.
+
+use std::path::PathBuf;
+
+use bevy_ecs::prelude::*;
+
+use crate::film::{Exposure, ToneMap};
+use crate::material::EmissiveUnits;
+
+/// Default image width, px.
+pub const DEFAULT_WIDTH: u32 = 640;
+/// Default image height, px.
+pub const DEFAULT_HEIGHT: u32 = 360;
+/// Default samples per pixel.
+pub const DEFAULT_SPP: u32 = 64;
+/// Default longest path depth (Mitsuba convention; the peers' comparisons use 16).
+pub const DEFAULT_MAX_DEPTH: u32 = 16;
+
+/// Settings of one render. Valid ranges are checked by [`RenderSettings::validate`].
+#[derive(Resource, Debug, Clone)]
+pub struct RenderSettings {
+    /// Image width, px, in 1..=16384.
+    pub width: u32,
+    /// Image height, px, in 1..=16384.
+    pub height: u32,
+    /// Samples per pixel, ≥ 1.
+    pub spp: u32,
+    /// Longest path depth, ≥ 1 (1 = emitters only, 2 = direct light, ...).
+    pub max_depth: u32,
+    /// Seed of the per-pixel random sequences.
+    pub seed: u64,
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+    /// Tone map of the PNG.
+    pub tone_map: ToneMap,
+    /// Exposure of the PNG.
+    pub exposure: Exposure,
+    /// How emissive factors are read.
+    pub emissive_units: EmissiveUnits,
+    /// Output PNG path (tone-mapped), if any.
+    pub png: Option<PathBuf>,
+    /// Output EXR path (linear), if any.
+    pub exr: Option<PathBuf>,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: DEFAULT_WIDTH,
+            height: DEFAULT_HEIGHT,
+            spp: DEFAULT_SPP,
+            max_depth: DEFAULT_MAX_DEPTH,
+            seed: 0,
+            threads: 0,
+            tone_map: ToneMap::Aces,
+            exposure: Exposure::Auto,
+            emissive_units: EmissiveUnits::Nits,
+            png: None,
+            exr: None,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// Check ranges; the message names the setting.
+    pub fn validate(&self) -> Result<(), String> {
+        const MAX_SIDE: u32 = 16384;
+        if !(1..=MAX_SIDE).contains(&self.width) {
+            return Err(format!("width must be in 1..={MAX_SIDE}, got {}", self.width));
+        }
+        if !(1..=MAX_SIDE).contains(&self.height) {
+            return Err(format!("height must be in 1..={MAX_SIDE}, got {}", self.height));
+        }
+        if self.spp == 0 {
+            return Err("spp must be at least 1".into());
+        }
+        if self.max_depth == 0 {
+            return Err("max-depth must be at least 1".into());
+        }
+        if let Exposure::Manual(ev) = self.exposure {
+            if !ev.is_finite() {
+                return Err(format!("exposure must be finite, got {ev}"));
+            }
+        }
+        Ok(())
+    }
+}

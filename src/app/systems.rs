@@ -1,0 +1,255 @@
+//! The built-in systems of each stage. They are thin: each unpacks resources, calls a
+//! plain-Rust domain function, and stores the result as a resource.
+
+use bevy_ecs::name::Name;
+use bevy_ecs::prelude::*;
+use glam::Vec3;
+
+use super::components::*;
+use super::effects::Effects;
+use super::settings::RenderSettings;
+use crate::Error;
+use crate::accel::{Placement, SceneGeometry};
+use crate::camera::{Camera, CameraProjection};
+use crate::film::{Film, develop, exposure_scale, write_exr, write_png};
+use crate::integrator::{PathSettings, SceneView, render_pass};
+use crate::lights::LightSet;
+use crate::material::MaterialTable;
+use crate::scene::{AlphaMode, Light, LightKind, LoadedScene, Projection};
+
+/// Illuminance of the default sun added to scenes without any light, lux (a clear-sky
+/// direct sun is about 100 klux).
+pub const DEFAULT_SUN_LUX: f32 = 100_000.0;
+
+/// The rayon pool the Render stage uses (its size is `--threads`).
+#[derive(Resource, Debug, Clone)]
+pub struct WorkerPool(pub std::sync::Arc<rayon::ThreadPool>);
+
+/// Load: turn the [`SceneSource`] into entities and resources.
+pub fn load_scene(world: &mut World) {
+    let Some(source) = world.remove_resource::<SceneSource>() else { return };
+    let loaded = match source {
+        SceneSource::File(path) => match crate::scene::load_asset(&path) {
+            Ok(s) => s,
+            Err(e) => {
+                world.insert_resource(PipelineError(Error::Scene(e)));
+                return;
+            }
+        },
+        SceneSource::Loaded(s) => *s,
+    };
+    spawn_scene(world, loaded);
+}
+
+/// Spawn the entities of a loaded scene.
+pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
+    let LoadedScene { meshes, materials, textures, lights, cameras, info } = scene;
+    for m in meshes {
+        world.spawn((Mesh(m.mesh), Transform(m.transform), Name::new(m.node_name)));
+    }
+    for l in lights {
+        let name = Name::new(l.name.clone());
+        world.spawn((PunctualLight(l), name));
+    }
+    for c in cameras {
+        let name = Name::new(c.name.clone());
+        world.spawn((SceneCamera(c), name));
+    }
+    let mut existing = world.get_resource_or_insert_with(SceneMaterials::default);
+    // Appending would need index rebasing; spawn_scene is called once per render.
+    existing.materials = materials;
+    existing.textures = textures;
+    let mut report = world.get_resource_or_insert_with(LoadReport::default);
+    report.0 = info;
+}
+
+/// Build: pack triangles into the BVH and materials into the shading table.
+pub fn build_geometry(
+    mut commands: Commands,
+    meshes: Query<(&Mesh, &Transform)>,
+    materials: Option<ResMut<SceneMaterials>>,
+    settings: Res<RenderSettings>,
+) {
+    let placements: Vec<Placement> =
+        meshes.iter().map(|(m, t)| Placement { mesh: m.0.clone(), transform: t.0 }).collect();
+    commands.insert_resource(Geometry(SceneGeometry::build(&placements)));
+    let (mats, texs) = match materials {
+        Some(mut m) => (std::mem::take(&mut m.materials), std::mem::take(&mut m.textures)),
+        None => (Vec::new(), Vec::new()),
+    };
+    commands.insert_resource(Materials(MaterialTable::new(mats, texs, settings.emissive_units)));
+}
+
+/// Build: choose the camera: an explicit override, else the first camera of the scene,
+/// else one that frames the geometry.
+pub fn choose_camera(
+    mut commands: Commands,
+    over: Option<Res<CameraOverride>>,
+    cameras: Query<&SceneCamera>,
+    geometry: Res<Geometry>,
+    settings: Res<RenderSettings>,
+) {
+    let aspect = settings.width as f32 / settings.height as f32;
+    let camera = if let Some(c) = over {
+        c.0.clone()
+    } else if let Some(c) = cameras.iter().next() {
+        let projection = match c.0.projection {
+            Projection::Perspective { yfov, .. } => CameraProjection::Perspective { yfov },
+            Projection::Orthographic { ymag, .. } => CameraProjection::Orthographic { ymag },
+        };
+        Camera {
+            transform: c.0.transform,
+            projection,
+            source: format!("scene camera '{}'", c.0.name),
+        }
+    } else {
+        let (lo, hi) = geometry.0.bounds;
+        Camera::frame_bounds(lo, hi, aspect)
+    };
+    commands.insert_resource(ActiveCamera(camera));
+}
+
+/// Build: gather lights; add the default sun when the scene has no light at all.
+pub fn build_lights(
+    mut commands: Commands,
+    lights: Query<&PunctualLight>,
+    geometry: Res<Geometry>,
+    materials: Res<Materials>,
+    background: Option<Res<Background>>,
+    camera: Res<ActiveCamera>,
+    mut notes: ResMut<BuildNotes>,
+) {
+    let mut punctual: Vec<Light> = lights.iter().map(|l| l.0.clone()).collect();
+    let bg = background.map(|b| b.0);
+    let mut set = LightSet::build(&punctual, &geometry.0, &materials.0, bg);
+    if set.is_empty() {
+        // A sun from above and behind the camera (and a little to its right).
+        let cam = &camera.0;
+        let back = -cam.forward();
+        let right = cam.transform.x_axis.truncate().normalize_or(Vec3::X);
+        let to_sun = (back + Vec3::Y * 1.5 + right * 0.5).normalize_or(Vec3::Y);
+        punctual.push(Light {
+            name: "default sun".into(),
+            kind: LightKind::Directional { illuminance: DEFAULT_SUN_LUX },
+            color: [1.0; 3],
+            position: Vec3::ZERO,
+            direction: -to_sun,
+            range: None,
+        });
+        notes.0.push(format!(
+            "no light in the scene: added the default sun ({DEFAULT_SUN_LUX} lux from above-behind the camera)"
+        ));
+        set = LightSet::build(&punctual, &geometry.0, &materials.0, bg);
+    }
+    commands.insert_resource(Lights(set));
+}
+
+/// Build: record the effects and allocate the film.
+pub fn finish_build(
+    mut commands: Commands,
+    geometry: Res<Geometry>,
+    materials: Res<Materials>,
+    lights: Res<Lights>,
+    punctual: Query<&PunctualLight>,
+    background: Option<Res<Background>>,
+    notes: Res<BuildNotes>,
+    settings: Res<RenderSettings>,
+) {
+    let g = &geometry.0;
+    let mut used = vec![false; materials.0.materials.len()];
+    for t in &g.triangles {
+        if let Some(u) = used.get_mut(t.material as usize) {
+            *u = true;
+        }
+    }
+    let used_mats = || materials.0.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
+    let effects = Effects {
+        triangles: !g.is_empty(),
+        punctual_lights: lights.0.len()
+            - lights.0.emissive_triangle_count()
+            - usize::from(lights.0.has_environment()),
+        emissive_triangles: lights.0.emissive_triangle_count(),
+        background: background.is_some_and(|b| b.0.max_element() > 0.0),
+        textures: used_mats().any(|m| {
+            m.base_color_texture.is_some()
+                || m.metallic_roughness_texture.is_some()
+                || m.normal_texture.is_some()
+                || m.emissive_texture.is_some()
+        }),
+        normal_maps: used_mats().any(|m| m.normal_texture.is_some()),
+        alpha: used_mats().any(|m| m.alpha_mode != AlphaMode::Opaque),
+        glossy: used_mats().any(|m| m.metallic > 0.0 || m.specular_factor > 0.0),
+        unlit: used_mats().any(|m| m.unlit),
+        default_light: punctual.iter().next().is_none()
+            && notes.0.iter().any(|n| n.contains("default sun")),
+    };
+    commands.insert_resource(effects);
+    commands.insert_resource(FilmBuffer(Film::new(settings.width, settings.height)));
+    commands.insert_resource(RenderProgress { next_pass_samples: 1, ..Default::default() });
+}
+
+/// Render: trace one pass into the film.
+pub fn trace_pass(
+    mut film: ResMut<FilmBuffer>,
+    mut progress: ResMut<RenderProgress>,
+    geometry: Res<Geometry>,
+    materials: Res<Materials>,
+    lights: Res<Lights>,
+    camera: Res<ActiveCamera>,
+    settings: Res<RenderSettings>,
+    pool: Option<Res<WorkerPool>>,
+) {
+    let remaining = settings.spp.saturating_sub(progress.samples_done);
+    let count = progress.next_pass_samples.max(1).min(remaining);
+    if count == 0 {
+        return;
+    }
+    let view = SceneView { geometry: &geometry.0, materials: &materials.0, lights: &lights.0 };
+    let path = PathSettings { max_depth: settings.max_depth };
+    let first = progress.samples_done;
+    let film = &mut film.0;
+    let mut run = || render_pass(film, &view, &camera.0, &path, settings.seed, first, count);
+    let rays = match pool {
+        Some(p) => p.0.install(run),
+        None => run(),
+    };
+    progress.rays += rays;
+    progress.samples_done += count;
+    progress.passes += 1;
+}
+
+/// Develop: film → linear Rec.709.
+pub fn resolve_film(mut commands: Commands, film: Res<FilmBuffer>) {
+    commands.insert_resource(DevelopedImage {
+        width: film.0.width(),
+        height: film.0.height(),
+        linear: film.0.to_linear_srgb(),
+        display: Vec::new(),
+        exposure_scale: 1.0,
+    });
+}
+
+/// Develop: exposure, tone map, OETF.
+pub fn tone_map_image(mut image: ResMut<DevelopedImage>, settings: Res<RenderSettings>) {
+    image.exposure_scale = exposure_scale(&image.linear, settings.exposure);
+    image.display = develop(&image.linear, settings.exposure, settings.tone_map);
+}
+
+/// Output: write the EXR and the PNG (each atomically).
+pub fn write_outputs(
+    mut commands: Commands,
+    image: Res<DevelopedImage>,
+    settings: Res<RenderSettings>,
+) {
+    if let Some(p) = &settings.exr {
+        if let Err(e) = write_exr(p, image.width, image.height, &image.linear) {
+            commands.insert_resource(PipelineError(Error::Output(e)));
+            return;
+        }
+    }
+    if let Some(p) = &settings.png {
+        if let Err(e) = write_png(p, image.width, image.height, &image.display) {
+            commands.insert_resource(PipelineError(Error::Output(e)));
+        }
+    }
+}

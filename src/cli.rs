@@ -1,0 +1,384 @@
+//! Subcommands of the `brume` binary.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use brume::app::{
+    ActiveCamera, BuildNotes, CameraOverride, Effects, Geometry, LoadReport, Materials,
+    RenderSettings, Renderer,
+};
+use brume::camera::Camera;
+use brume::film::{Exposure, ToneMap};
+use brume::scene::{self, LightKind, LoadedScene, Projection, SceneFile};
+use clap::Args;
+use glam::Vec3;
+
+/// Arguments of `brume render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Scene: a .toml scene file, or a .gltf, .glb or .obj asset.
+    pub scene: PathBuf,
+    /// Output image (PNG, tone-mapped; a path ending in .exr writes the linear EXR instead).
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// Also write the linear EXR (before exposure and tone mapping) here.
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// Samples per pixel.
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Image width in pixels.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height in pixels.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Worker threads (0 = all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Seed of the per-pixel random sequences.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Longest path depth (1 = emitters only, 2 = direct light, ...).
+    #[arg(long = "max-depth")]
+    pub max_depth: Option<u32>,
+    /// Tone map for the PNG: clamp, reinhard (or reinhard:WHITE), aces, khronos-neutral.
+    #[arg(long = "tone-map")]
+    pub tone_map: Option<String>,
+    /// Exposure in EV (stops) for the PNG; default: automatic.
+    #[arg(long, allow_hyphen_values = true)]
+    pub exposure: Option<f32>,
+    /// No progress bar and no stats line.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// Arguments of `brume info`.
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// Scene: a .toml scene file, or a .gltf, .glb or .obj asset.
+    pub scene: PathBuf,
+}
+
+/// A scene and the settings it brings.
+struct Prepared {
+    loaded: LoadedScene,
+    file: Option<SceneFile>,
+}
+
+fn load(path: &Path) -> Result<Prepared, brume::Error> {
+    let is_toml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if is_toml {
+        let (file, loaded) = scene::load_scene_file(path)?;
+        Ok(Prepared { loaded, file: Some(file) })
+    } else {
+        Ok(Prepared { loaded: scene::load_asset(path)?, file: None })
+    }
+}
+
+/// Settings: defaults ← scene file `[render]` ← command-line flags.
+fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, brume::Error> {
+    let mut s = RenderSettings::default();
+    let bad = |m: String| brume::Error::Settings(m);
+    // A glTF camera's aspect ratio sets the default height.
+    if let Some(c) = p.loaded.cameras.first() {
+        if let Projection::Perspective { aspect: Some(ar), .. } = c.projection {
+            if ar.is_finite() && ar > 0.0 {
+                s.height = ((s.width as f32 / ar).round() as u32).max(1);
+            }
+        }
+    }
+    if let Some(f) = &p.file {
+        let r = &f.render;
+        if let Some(v) = r.width {
+            s.width = v;
+        }
+        if let Some(v) = r.height {
+            s.height = v;
+        }
+        if let Some(v) = r.spp {
+            s.spp = v;
+        }
+        if let Some(v) = r.max_depth {
+            s.max_depth = v;
+        }
+        if let Some(v) = r.seed {
+            s.seed = v;
+        }
+        if let Some(t) = r.tone_map {
+            use brume::scene::scene_file::ToneMap as Named;
+            s.tone_map = match t {
+                Named::Clamp => ToneMap::Clamp,
+                Named::Reinhard => ToneMap::Reinhard { white: f32::INFINITY },
+                Named::Aces => ToneMap::Aces,
+                Named::KhronosNeutral => ToneMap::KhronosPbrNeutral,
+            };
+        }
+        if let Some(ev) = r.exposure {
+            s.exposure = Exposure::Manual(ev);
+        }
+    }
+    if let Some(a) = a {
+        if let Some(v) = a.width {
+            s.width = v;
+            // Keep the aspect when only the width is given.
+            if a.height.is_none() && p.file.as_ref().is_none_or(|f| f.render.height.is_none()) {
+                let ar = RenderSettings::default().width as f32
+                    / RenderSettings::default().height as f32;
+                let ar = p
+                    .loaded
+                    .cameras
+                    .first()
+                    .and_then(|c| match c.projection {
+                        Projection::Perspective { aspect, .. } => aspect,
+                        _ => None,
+                    })
+                    .filter(|a| a.is_finite() && *a > 0.0)
+                    .unwrap_or(ar);
+                s.height = ((v as f32 / ar).round() as u32).max(1);
+            }
+        }
+        if let Some(v) = a.height {
+            s.height = v;
+        }
+        if let Some(v) = a.spp {
+            s.spp = v;
+        }
+        if let Some(v) = a.max_depth {
+            s.max_depth = v;
+        }
+        if let Some(v) = a.seed {
+            s.seed = v;
+        }
+        if let Some(v) = a.threads {
+            s.threads = v;
+        }
+        if let Some(t) = &a.tone_map {
+            s.tone_map = t.parse::<ToneMap>().map_err(|e| bad(format!("--tone-map: {e}")))?;
+        }
+        if let Some(ev) = a.exposure {
+            s.exposure = Exposure::Manual(ev);
+        }
+    }
+    s.validate().map_err(bad)?;
+    Ok(s)
+}
+
+fn camera_override(p: &Prepared) -> Option<Camera> {
+    let c = p.file.as_ref()?.camera.as_ref()?;
+    let up = c.up.map(Vec3::from).unwrap_or(Vec3::Y);
+    let yfov = c.yfov_deg.unwrap_or(40.0).to_radians();
+    let mut cam = Camera::look_at(Vec3::from(c.position), Vec3::from(c.look_at), up, yfov);
+    cam.source = "scene file [camera]".into();
+    Some(cam)
+}
+
+fn renderer_for(p: Prepared, settings: RenderSettings) -> Renderer {
+    let cam = camera_override(&p);
+    let mut r = Renderer::new(settings);
+    if let Some(c) = cam {
+        r.world_mut().insert_resource(CameraOverride(c));
+    }
+    r.set_scene(p.loaded);
+    r
+}
+
+/// `brume render`.
+pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
+    let prepared = load(&a.scene)?;
+    let mut settings = settings_for(&prepared, Some(&a))?;
+    let output = a.output.clone().unwrap_or_else(|| crate::default_output(&a.scene));
+    if output.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+        settings.exr = Some(output);
+    } else {
+        settings.png = Some(output);
+    }
+    if let Some(e) = &a.exr {
+        settings.exr = Some(e.clone());
+    }
+    let (w, h, spp) = (settings.width, settings.height, settings.spp);
+    let mut r = renderer_for(prepared, settings);
+    let start = Instant::now();
+    let bar = if a.quiet || !stderr_is_tty {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(spp as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} spp  ETA {eta}",
+        ) {
+            b.set_style(style);
+        }
+        b
+    };
+    let stats = r.run_with_progress(|p| bar.set_position(p.samples_done as u64))?;
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    if !a.quiet {
+        for n in &r.world().resource::<BuildNotes>().0 {
+            eprintln!("note: {n}");
+        }
+        let samples = w as f64 * h as f64 * stats.samples_per_pixel as f64;
+        let t = stats.render_seconds.max(1e-9);
+        eprintln!(
+            "rendered {w}x{h} at {} spp in {:.2} s (wall {:.2} s): {:.3} M samples/s, {:.3} M rays/s, bad samples: {}",
+            stats.samples_per_pixel,
+            stats.render_seconds,
+            wall,
+            samples / t / 1e6,
+            stats.rays as f64 / t / 1e6,
+            stats.bad_samples
+        );
+    }
+    Ok(())
+}
+
+/// `brume info`.
+pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
+    let prepared = load(&a.scene)?;
+    let settings = settings_for(&prepared, None)?;
+    let l = &prepared.loaded;
+    let i = &l.info;
+    println!("scene: {}", a.scene.display());
+    for s in &i.sources {
+        println!("  source: {}", s.display());
+    }
+    if let Some(g) = &i.generator {
+        println!("  generator: {g}");
+    }
+    let unique_meshes = {
+        let mut ptrs: Vec<usize> =
+            l.meshes.iter().map(|m| std::sync::Arc::as_ptr(&m.mesh) as usize).collect();
+        ptrs.sort_unstable();
+        ptrs.dedup();
+        ptrs.len()
+    };
+    println!(
+        "meshes: {} placements of {} meshes, {} triangles",
+        l.meshes.len(),
+        unique_meshes,
+        l.triangle_count()
+    );
+    println!("materials: {}", l.materials.len());
+    for m in &l.materials {
+        let mut tags = Vec::new();
+        if m.base_color_texture.is_some() {
+            tags.push("base-colour texture");
+        }
+        if m.metallic_roughness_texture.is_some() {
+            tags.push("metal-rough texture");
+        }
+        if m.normal_texture.is_some() {
+            tags.push("normal map");
+        }
+        if m.emissive.iter().any(|&e| e > 0.0) {
+            tags.push("emissive");
+        }
+        if m.transmission > 0.0 {
+            tags.push("transmission (not simulated yet: rendered opaque)");
+        }
+        if m.unlit {
+            tags.push("unlit");
+        }
+        println!(
+            "  - {}: base {:?} metallic {} roughness {}{}{}",
+            m.name,
+            m.base_color,
+            m.metallic,
+            m.roughness,
+            if tags.is_empty() { "" } else { "; " },
+            tags.join(", ")
+        );
+    }
+    println!("textures: {}", l.textures.len());
+    for t in &l.textures {
+        println!("  - {} ({}x{})", t.name, t.width, t.height);
+    }
+    println!("lights: {}", l.lights.len());
+    for li in &l.lights {
+        let what = match li.kind {
+            LightKind::Directional { illuminance } => format!("directional, {illuminance} lux"),
+            LightKind::Point { intensity } => format!("point, {intensity} cd"),
+            LightKind::Spot { intensity, inner_cone, outer_cone } => format!(
+                "spot, {intensity} cd, cone {:.1}°–{:.1}°",
+                inner_cone.to_degrees(),
+                outer_cone.to_degrees()
+            ),
+        };
+        println!("  - {}: {what}, colour {:?}", li.name, li.color);
+    }
+    println!("cameras: {}", l.cameras.len());
+    for c in &l.cameras {
+        let what = match c.projection {
+            Projection::Perspective { yfov, aspect } => {
+                format!("perspective, yfov {:.2}°, aspect {:?}", yfov.to_degrees(), aspect)
+            }
+            Projection::Orthographic { xmag, ymag } => format!("orthographic, {xmag} x {ymag} m"),
+        };
+        println!("  - {}: {what}", c.name);
+    }
+    let list = |v: &Vec<String>| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+    println!("extensions used (supported): {}", list(&i.extensions_supported));
+    println!("extensions present but unsupported: {}", list(&i.extensions_unsupported));
+    for w in &i.warnings {
+        println!("warning: {w}");
+    }
+    let mut r = renderer_for(prepared, settings);
+    r.prepare()?;
+    let w = r.world();
+    println!("camera: {}", w.resource::<ActiveCamera>().0.source);
+    let g = &w.resource::<Geometry>().0;
+    println!(
+        "BVH: {} triangles (after dropping degenerate ones), built in {:.3} s",
+        g.triangle_count(),
+        g.build_time.as_secs_f64()
+    );
+    let _ = w.resource::<Materials>();
+    let _ = w.resource::<LoadReport>();
+    for n in &w.resource::<BuildNotes>().0 {
+        println!("note: {n}");
+    }
+    println!("effects: {}", w.resource::<Effects>());
+    Ok(())
+}
+
+/// Arguments of `brume stats`.
+#[derive(Args, Debug)]
+pub struct StatsArgs {
+    /// A linear EXR written by brume (or any RGB EXR).
+    pub image: PathBuf,
+    /// Exit non-zero if any pixel is NaN, infinite or negative.
+    #[arg(long = "require-finite")]
+    pub require_finite: bool,
+}
+
+/// `brume stats`: summary statistics of an EXR (used by the conformance run).
+pub fn stats(a: StatsArgs) -> Result<(), brume::Error> {
+    let (w, h, px) = brume::film::read_exr(&a.image)?;
+    let mut bad = 0usize;
+    let (mut sum, mut max) = (Vec3::ZERO, Vec3::splat(f32::NEG_INFINITY));
+    let mut lum_sum = 0.0f64;
+    for p in &px {
+        if !p.is_finite() || p.min_element() < 0.0 {
+            bad += 1;
+            continue;
+        }
+        sum += *p;
+        max = max.max(*p);
+        lum_sum += (0.2126 * p.x + 0.7152 * p.y + 0.0722 * p.z) as f64;
+    }
+    let n = (px.len() - bad).max(1) as f32;
+    println!(
+        "{}: {w}x{h}, mean RGB {:?}, mean luminance {:.6e}, max {:?}, non-finite or negative pixels: {bad}",
+        a.image.display(),
+        (sum / n).to_array(),
+        lum_sum / n as f64,
+        max.to_array()
+    );
+    if a.require_finite && bad > 0 {
+        return Err(brume::Error::Settings(format!(
+            "{}: {bad} non-finite or negative pixels",
+            a.image.display()
+        )));
+    }
+    Ok(())
+}

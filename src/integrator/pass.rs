@@ -1,0 +1,48 @@
+//! One progressive pass: every pixel gets `count` more samples, rows in parallel.
+//!
+//! Determinism: each sample's random numbers depend only on (pixel, sample index, seed),
+//! and each pixel's samples are added in sample order by exactly one task, so the film is
+//! bit-identical whatever the thread count or scheduling.
+
+use glam::Vec2;
+use rayon::prelude::*;
+
+use super::path::{PathSettings, PathStats, SceneView, li};
+use crate::camera::Camera;
+use crate::film::Film;
+use crate::sampling::Sampler;
+use crate::spectral::{SampledWavelengths, spectrum_to_xyz};
+
+/// Render samples `first .. first + count` of every pixel into `film`; returns the rays
+/// traced.
+pub fn render_pass(
+    film: &mut Film,
+    scene: &SceneView<'_>,
+    camera: &Camera,
+    settings: &PathSettings,
+    seed: u64,
+    first: u32,
+    count: u32,
+) -> u64 {
+    let (w, h) = (film.width(), film.height());
+    film.pixels_mut()
+        .par_chunks_mut(w as usize)
+        .enumerate()
+        .map(|(y, row)| {
+            let mut stats = PathStats::default();
+            for (x, px) in row.iter_mut().enumerate() {
+                for s in first..first + count {
+                    let mut sampler = Sampler::new(x as u32, y as u32, s, seed);
+                    let jitter = sampler.next_2d();
+                    let lambda = SampledWavelengths::sample_visible(sampler.next_1d());
+                    let film_pos = Vec2::new(x as f32, y as f32) + jitter;
+                    let ray = camera.generate_ray(film_pos, w, h);
+                    let l = li(scene, ray, &lambda, &mut sampler, settings, &mut stats);
+                    px.add_sample(spectrum_to_xyz(l, &lambda));
+                }
+            }
+            let _ = h;
+            stats.rays
+        })
+        .sum()
+}

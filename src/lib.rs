@@ -1,0 +1,68 @@
+//! # brume
+//!
+//! A physically based, spectral path tracer for scenes where the atmosphere matters.
+//!
+//! ```text
+//!  scene.toml ─┐                       ┌──────────── World (bevy_ecs) ─────────────┐
+//!  model.glb ──┼─► Load ─► components ─►│ Mesh, Transform, PunctualLight, SceneCamera │
+//!  model.obj ──┘  (scene/)             │ resources: RenderSettings, ActiveCamera,    │
+//!                                      │ Geometry, Materials, Lights, FilmBuffer     │
+//!                                      └─────────────────────────────────────────────┘
+//!       Build  (accel/, material/, lights/, camera/)  BVH, material table, light sampler,
+//!                                                     camera, Effects, film
+//!       Render × passes  (integrator/)                spectral path tracing → CIE XYZ film
+//!       Develop  (film/)                              XYZ → Rec.709, exposure, tone map, sRGB
+//!       Output   (film/output)                        EXR (linear), PNG (display), atomically
+//! ```
+//!
+//! Domain modules ([`spectral`], [`sampling`], [`bsdf`], [`geometry`], [`accel`],
+//! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`].
+//!
+//! Plugging in a custom system (here, a Develop post-process that halves the image):
+//!
+//! ```
+//! use bevy_ecs::prelude::*;
+//! use brume::app::{DevelopSystems, DevelopedImage, RenderSettings, Renderer, Stage};
+//!
+//! fn halve(mut image: ResMut<DevelopedImage>) {
+//!     for p in &mut image.linear {
+//!         *p *= 0.5;
+//!     }
+//! }
+//!
+//! let mut r = Renderer::new(RenderSettings { width: 4, height: 4, spp: 1, ..Default::default() });
+//! r.set_scene(brume::scene::LoadedScene::default());
+//! r.add_systems(Stage::Develop, halve.in_set(DevelopSystems::PostProcess));
+//! r.run().unwrap();
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod accel;
+pub mod app;
+pub mod bsdf;
+pub mod camera;
+pub mod film;
+pub mod geometry;
+pub mod integrator;
+pub mod lights;
+pub mod material;
+pub mod math;
+pub mod sampling;
+pub mod scene;
+pub mod spectral;
+
+/// Errors of the pipeline (the CLI prints them as one line and exits non-zero).
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A scene or asset file could not be loaded.
+    #[error("{0}")]
+    Scene(#[from] scene::SceneError),
+    /// An output file could not be written.
+    #[error("{0}")]
+    Output(#[from] film::OutputError),
+    /// Invalid settings.
+    #[error("{0}")]
+    Settings(String),
+}

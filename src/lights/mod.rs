@@ -1,0 +1,383 @@
+//! Light sources and their sampling for next-event estimation: punctual lights
+//! (directional, point, spot: KHR_lights_punctual), emissive triangles, and a uniform
+//! environment (background). One light is chosen per estimate in proportion to an
+//! estimate of its power (PBR 4e §12.6.2 "Power Light Sampler").
+//!
+//! Photometric inputs (lux, candela) become spectral radiometric quantities with
+//! [`NITS_TO_RADIANCE`]: the light's RGB colour is upsampled as an illuminant spectrum
+//! (D65-based), so 1 lux of white light is `683 lm/W · ∫E ȳ dλ = 1`.
+
+use glam::{Vec2, Vec3};
+
+use crate::accel::{SceneGeometry, SurfaceGeometry};
+use crate::material::{MaterialTable, NITS_TO_RADIANCE};
+use crate::sampling::{
+    Distribution1D, sample_uniform_sphere, sample_uniform_triangle, uniform_sphere_pdf,
+};
+use crate::scene::{Light as SceneLight, LightKind};
+use crate::spectral::{RgbIlluminantSpectrum, SampledSpectrum, SampledWavelengths};
+
+/// A light in the renderer's form.
+#[derive(Clone, Copy, Debug)]
+pub enum Light {
+    /// Parallel light from direction `w_light` (unit, pointing *towards* the light).
+    Directional {
+        /// Unit direction towards the light.
+        w_light: Vec3,
+        /// Spectral irradiance on a surface facing the light (W·m⁻²·nm⁻¹ shape × scale).
+        irradiance: RgbIlluminantSpectrum,
+    },
+    /// Isotropic point light.
+    Point {
+        /// Position, m.
+        p: Vec3,
+        /// Spectral intensity (W·sr⁻¹·nm⁻¹).
+        intensity: RgbIlluminantSpectrum,
+    },
+    /// Spot light with the KHR_lights_punctual smooth cone falloff.
+    Spot {
+        /// Position, m.
+        p: Vec3,
+        /// Unit axis, the direction the light travels.
+        axis: Vec3,
+        /// cos of the inner cone angle.
+        cos_inner: f32,
+        /// cos of the outer cone angle.
+        cos_outer: f32,
+        /// Spectral intensity on the axis.
+        intensity: RgbIlluminantSpectrum,
+    },
+    /// An emissive triangle (index into [`SceneGeometry::triangles`]).
+    Triangle {
+        /// Triangle index.
+        tri: u32,
+    },
+    /// Uniform radiance from every direction (an environment at infinity).
+    Uniform {
+        /// Spectral radiance.
+        radiance: RgbIlluminantSpectrum,
+    },
+}
+
+/// Where a shadow ray for a light sample must go.
+#[derive(Clone, Copy, Debug)]
+pub enum ShadowTarget {
+    /// To a point in space (punctual lights).
+    Point(Vec3),
+    /// To infinity along the sampled direction.
+    Infinite,
+    /// To a point on a surface (needs its own offset).
+    Surface {
+        /// Point.
+        p: Vec3,
+        /// Its error bound.
+        p_error: Vec3,
+        /// Its geometric normal.
+        n: Vec3,
+    },
+}
+
+/// One light sample for next-event estimation.
+#[derive(Clone, Copy, Debug)]
+pub struct LightSample {
+    /// Incident radiance (or irradiance for delta lights) arriving along `wi`.
+    pub li: SampledSpectrum,
+    /// Unit direction from the shading point towards the light.
+    pub wi: Vec3,
+    /// Probability density of this sample with respect to solid angle, including the
+    /// light-selection probability; for delta lights, just the selection probability.
+    pub pdf: f32,
+    /// True for lights that BSDF sampling can never hit (no MIS).
+    pub delta: bool,
+    /// Shadow ray target.
+    pub target: ShadowTarget,
+}
+
+/// All lights of the scene and the power distribution that selects among them.
+#[derive(Debug)]
+pub struct LightSet {
+    lights: Vec<Light>,
+    select: Option<Distribution1D>,
+    /// Per triangle (BVH order): index of its light, or `u32::MAX`.
+    triangle_light: Vec<u32>,
+    environment: Option<u32>,
+}
+
+impl LightSet {
+    /// Build from punctual lights, the emissive triangles of `geometry`, and an optional
+    /// uniform background (linear RGB radiance in film units, i.e. RGB (1,1,1) has film
+    /// luminance 1).
+    pub fn build(
+        punctual: &[SceneLight],
+        geometry: &SceneGeometry,
+        materials: &MaterialTable,
+        background: Option<Vec3>,
+    ) -> Self {
+        let mut lights = Vec::new();
+        let mut power = Vec::new();
+        let (lo, hi) = geometry.bounds;
+        let radius = if lo.cmple(hi).all() { (0.5 * (hi - lo).length()).max(1e-3) } else { 1.0 };
+        let luminance = |c: Vec3| (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z).max(0.0);
+        for l in punctual {
+            let color = Vec3::from(l.color).max(Vec3::ZERO);
+            match l.kind {
+                LightKind::Directional { illuminance } => {
+                    let e = color * illuminance.max(0.0) * NITS_TO_RADIANCE;
+                    lights.push(Light::Directional {
+                        w_light: (-l.direction).normalize_or(Vec3::Y),
+                        irradiance: RgbIlluminantSpectrum::new(e),
+                    });
+                    power.push(luminance(e) * std::f32::consts::PI * radius * radius);
+                }
+                LightKind::Point { intensity } => {
+                    let i = color * intensity.max(0.0) * NITS_TO_RADIANCE;
+                    lights.push(Light::Point {
+                        p: l.position,
+                        intensity: RgbIlluminantSpectrum::new(i),
+                    });
+                    power.push(luminance(i) * 4.0 * std::f32::consts::PI);
+                }
+                LightKind::Spot { intensity, inner_cone, outer_cone } => {
+                    let i = color * intensity.max(0.0) * NITS_TO_RADIANCE;
+                    let outer = outer_cone.clamp(1e-4, std::f32::consts::FRAC_PI_2);
+                    let inner = inner_cone.clamp(0.0, outer);
+                    let (cos_inner, cos_outer) = (inner.cos(), outer.cos());
+                    lights.push(Light::Spot {
+                        p: l.position,
+                        axis: l.direction.normalize_or(-Vec3::Y),
+                        cos_inner,
+                        cos_outer,
+                        intensity: RgbIlluminantSpectrum::new(i),
+                    });
+                    // PBR 4e §12.1.3: power of the smooth cone, ≈ the mean of both cones.
+                    power.push(
+                        luminance(i)
+                            * 2.0
+                            * std::f32::consts::PI
+                            * (1.0 - 0.5 * (cos_inner + cos_outer)),
+                    );
+                }
+            }
+        }
+        let mut triangle_light = vec![u32::MAX; geometry.triangle_count()];
+        for (i, rec) in geometry.triangles.iter().enumerate() {
+            if !materials.is_emissive(rec.material) {
+                continue;
+            }
+            let [p0, p1, p2] = geometry.triangle_positions(i as u32);
+            let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
+            // Emissive textures are not integrated for the power estimate: the factor alone
+            // decides (a texture only lowers the true power).
+            let m = materials.get(rec.material);
+            let nits = Vec3::from(m.emissive) * materials.emissive_units.to_nits();
+            let sides = if m.double_sided { 2.0 } else { 1.0 };
+            let p = luminance(nits * NITS_TO_RADIANCE) * area * std::f32::consts::PI * sides;
+            if !(p > 0.0) || !p.is_finite() {
+                continue;
+            }
+            triangle_light[i] = lights.len() as u32;
+            lights.push(Light::Triangle { tri: i as u32 });
+            power.push(p);
+        }
+        let mut environment = None;
+        if let Some(bg) = background {
+            let l = bg.max(Vec3::ZERO);
+            if l.max_element() > 0.0 {
+                environment = Some(lights.len() as u32);
+                lights.push(Light::Uniform { radiance: RgbIlluminantSpectrum::new(l) });
+                power.push(
+                    luminance(l)
+                        * std::f32::consts::PI
+                        * 4.0
+                        * std::f32::consts::PI
+                        * radius
+                        * radius,
+                );
+            }
+        }
+        let select = if lights.is_empty() { None } else { Some(Distribution1D::new(&power)) };
+        Self { lights, select, triangle_light, environment }
+    }
+
+    /// Number of lights.
+    pub fn len(&self) -> usize {
+        self.lights.len()
+    }
+
+    /// True when there is no light.
+    pub fn is_empty(&self) -> bool {
+        self.lights.is_empty()
+    }
+
+    /// The lights.
+    pub fn lights(&self) -> &[Light] {
+        &self.lights
+    }
+
+    /// Number of emissive triangles.
+    pub fn emissive_triangle_count(&self) -> usize {
+        self.lights.iter().filter(|l| matches!(l, Light::Triangle { .. })).count()
+    }
+
+    /// Probability of selecting light `i`.
+    pub fn selection_pmf(&self, i: usize) -> f32 {
+        self.select.as_ref().map_or(0.0, |d| d.pmf(i))
+    }
+
+    /// True when an environment (background) light exists.
+    pub fn has_environment(&self) -> bool {
+        self.environment.is_some()
+    }
+
+    /// Radiance arriving from the environment along direction `-w` (i.e. seen when
+    /// looking along `w`).
+    #[inline]
+    pub fn environment_radiance(&self, _w: Vec3, lambda: &SampledWavelengths) -> SampledSpectrum {
+        match self.environment.map(|i| self.lights[i as usize]) {
+            Some(Light::Uniform { radiance }) => radiance.sample(lambda),
+            _ => SampledSpectrum::ZERO,
+        }
+    }
+
+    /// Solid-angle pdf with which [`LightSet::sample`] would pick direction `w` from the
+    /// environment (selection included).
+    #[inline]
+    pub fn environment_pdf(&self, _w: Vec3) -> f32 {
+        match self.environment {
+            Some(i) => self.selection_pmf(i as usize) * uniform_sphere_pdf(),
+            None => 0.0,
+        }
+    }
+
+    /// Solid-angle pdf with which [`LightSet::sample`], called at `p_ref`, would produce
+    /// the point `light` on emissive triangle `tri` (selection included).
+    #[inline]
+    pub fn triangle_pdf(&self, tri: u32, p_ref: Vec3, light: &SurfaceGeometry) -> f32 {
+        let Some(&li) = self.triangle_light.get(tri as usize) else { return 0.0 };
+        if li == u32::MAX {
+            return 0.0;
+        }
+        let d = light.p - p_ref;
+        let dist2 = d.length_squared();
+        let cos = light.ng.dot(d).abs() / dist2.sqrt();
+        if !(cos > 0.0) || !(light.area > 0.0) {
+            return 0.0;
+        }
+        self.selection_pmf(li as usize) * dist2 / (cos * light.area)
+    }
+
+    /// Choose a light in proportion to its power: (index, probability).
+    #[inline]
+    pub fn select(&self, u: f32) -> Option<(usize, f32)> {
+        let (index, pmf, _) = self.select.as_ref()?.sample_discrete(u);
+        (pmf > 0.0).then_some((index, pmf))
+    }
+
+    /// Sample one light for a shading point at `p`.
+    #[inline]
+    pub fn sample(
+        &self,
+        p: Vec3,
+        u_select: f32,
+        u: Vec2,
+        lambda: &SampledWavelengths,
+        geometry: &SceneGeometry,
+        materials: &MaterialTable,
+    ) -> Option<LightSample> {
+        let (index, pmf) = self.select(u_select)?;
+        match self.lights[index] {
+            Light::Directional { w_light, irradiance } => Some(LightSample {
+                li: irradiance.sample(lambda),
+                wi: w_light,
+                pdf: pmf,
+                delta: true,
+                target: ShadowTarget::Infinite,
+            }),
+            Light::Point { p: lp, intensity } => {
+                let d = lp - p;
+                let dist2 = d.length_squared();
+                if !(dist2 > 0.0) {
+                    return None;
+                }
+                Some(LightSample {
+                    li: intensity.sample(lambda) / dist2,
+                    wi: d / dist2.sqrt(),
+                    pdf: pmf,
+                    delta: true,
+                    target: ShadowTarget::Point(lp),
+                })
+            }
+            Light::Spot { p: lp, axis, cos_inner, cos_outer, intensity } => {
+                let d = lp - p;
+                let dist2 = d.length_squared();
+                if !(dist2 > 0.0) {
+                    return None;
+                }
+                let wi = d / dist2.sqrt();
+                let falloff = spot_falloff(-wi, axis, cos_inner, cos_outer);
+                if falloff <= 0.0 {
+                    return None;
+                }
+                Some(LightSample {
+                    li: intensity.sample(lambda) * (falloff / dist2),
+                    wi,
+                    pdf: pmf,
+                    delta: true,
+                    target: ShadowTarget::Point(lp),
+                })
+            }
+            Light::Triangle { tri } => {
+                let b = sample_uniform_triangle(u);
+                let sg = geometry.surface_at(tri, b);
+                let d = sg.p - p;
+                let dist2 = d.length_squared();
+                if !(dist2 > 0.0) {
+                    return None;
+                }
+                let wi = d / dist2.sqrt();
+                let cos_light = sg.ng.dot(-wi);
+                let m = materials.get(sg.material);
+                if cos_light <= 0.0 && !m.double_sided {
+                    return None;
+                }
+                let cos = cos_light.abs();
+                if !(cos > 0.0) {
+                    return None;
+                }
+                let le = materials.emitted_radiance(sg.material, sg.uv, lambda);
+                let pdf = pmf * dist2 / (cos * sg.area);
+                if !(pdf.is_finite() && pdf > 0.0) {
+                    return None;
+                }
+                let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
+                Some(LightSample {
+                    li: le,
+                    wi,
+                    pdf,
+                    delta: false,
+                    target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
+                })
+            }
+            Light::Uniform { radiance } => {
+                let wi = sample_uniform_sphere(u);
+                Some(LightSample {
+                    li: radiance.sample(lambda),
+                    wi,
+                    pdf: pmf * uniform_sphere_pdf(),
+                    delta: false,
+                    target: ShadowTarget::Infinite,
+                })
+            }
+        }
+    }
+}
+
+/// KHR_lights_punctual spot attenuation: smoothstep-free linear ramp in cos θ between the
+/// outer and inner cones, squared (the extension's recommended implementation).
+#[inline]
+pub fn spot_falloff(w: Vec3, axis: Vec3, cos_inner: f32, cos_outer: f32) -> f32 {
+    let cd = w.dot(axis);
+    let scale = 1.0 / (cos_inner - cos_outer).max(1e-4);
+    let t = ((cd - cos_outer) * scale).clamp(0.0, 1.0);
+    t * t
+}

@@ -1,0 +1,54 @@
+//! `brume`: the command-line front end. Thin: parse arguments, build settings from
+//! defaults ← scene file ← flags, run the [`Renderer`](brume::app::Renderer), print one
+//! line of stats. Every failure prints one line naming the file and exits non-zero.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// brume: a spectral path tracer for fog, haze, sky and sun.
+#[derive(Parser, Debug)]
+#[command(name = "brume", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a scene (.toml scene file, .gltf, .glb or .obj) to PNG and/or EXR.
+    Render(cli::RenderArgs),
+    /// Print what a scene contains and which effects a render would simulate.
+    Info(cli::InfoArgs),
+    /// Summary statistics of an EXR image (mean, max, non-finite pixels).
+    Stats(cli::StatsArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(a) => cli::render(a, std::io::stderr().is_terminal()),
+        Command::Info(a) => cli::info(a),
+        Command::Stats(a) => cli::stats(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Default output path: the scene's file stem with `.png`, in the current directory.
+fn default_output(scene: &Path) -> PathBuf {
+    let stem = scene
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "brume".into());
+    PathBuf::from(format!("{stem}.png"))
+}

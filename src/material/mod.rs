@@ -1,0 +1,238 @@
+//! Materials as the renderer sees them: the loaded glTF-style material table plus its
+//! textures, turned into a BSDF and an emitted radiance at each hit point.
+//!
+//! Units: emission factors from files are luminances in nits (cd/m²) unless the file's
+//! producer says otherwise (see [`EmissiveUnits`]). Radiance inside the renderer is
+//! spectral, W·m⁻²·sr⁻¹·nm⁻¹; a luminance of `Lv` nits with a D65-white spectrum has
+//! `683 lm/W · ∫L ȳ dλ = Lv`, so the conversion is [`NITS_TO_RADIANCE`].
+
+use glam::{Vec2, Vec3, Vec4};
+
+use crate::accel::SurfaceGeometry;
+use crate::bsdf::{Bsdf, DiffuseBsdf, MetalRoughBsdf};
+use crate::math::Frame;
+use crate::scene::{AlphaMode, Material, Texture, TextureRef};
+use crate::spectral::{
+    CIE_Y_INTEGRAL, RgbAlbedoSpectrum, RgbIlluminantSpectrum, SampledSpectrum, SampledWavelengths,
+};
+
+/// Luminous efficacy of 555 nm radiation, lm/W (CIE; SI definition of the candela).
+pub const LUMENS_PER_WATT: f32 = 683.0;
+
+/// Scale from a photometric quantity (nits, lux, candela) to the spectral radiometric
+/// scale of an [`RgbIlluminantSpectrum`], whose RGB (1, 1, 1) has ∫S ȳ dλ = ∫ȳ dλ.
+pub const NITS_TO_RADIANCE: f32 = 1.0 / (LUMENS_PER_WATT * CIE_Y_INTEGRAL);
+
+/// How emissive factors in a file are to be read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EmissiveUnits {
+    /// Luminance in nits (cd/m²), the glTF reading.
+    #[default]
+    Nits,
+    /// Blender's radiometric emission strength (W·m⁻²·sr⁻¹ in Blender's RGB units, which its
+    /// exporter converts to photometric units at 683 lm/W for lights but not for emission).
+    Blender,
+}
+
+impl EmissiveUnits {
+    /// Multiplier from the file's emissive value to nits.
+    pub fn to_nits(self) -> f32 {
+        match self {
+            EmissiveUnits::Nits => 1.0,
+            EmissiveUnits::Blender => LUMENS_PER_WATT,
+        }
+    }
+}
+
+/// Materials and textures, ready for shading.
+#[derive(Debug, Default)]
+pub struct MaterialTable {
+    /// Materials (indexed by triangle records).
+    pub materials: Vec<Material>,
+    /// Textures.
+    pub textures: Vec<Texture>,
+    /// Emissive factor → nits.
+    pub emissive_units: EmissiveUnits,
+    /// Per-material: true when emission is non-zero.
+    emissive: Vec<bool>,
+}
+
+/// What a hit point does to light.
+#[derive(Clone, Copy, Debug)]
+pub enum SurfaceResponse {
+    /// Scatters (with optional emission on its front face).
+    Scatter(ShadingPoint),
+    /// Alpha-masked or stochastically transparent here: the ray passes on.
+    PassThrough,
+    /// Unlit (KHR_materials_unlit): emits its colour, does not scatter.
+    Unlit(SampledSpectrum),
+}
+
+/// BSDF and emission at a hit point.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadingPoint {
+    /// The BSDF in the local frame of `frame`.
+    pub bsdf: Bsdf,
+    /// Shading frame (z = shading normal, on the side of the outgoing direction).
+    pub frame: Frame,
+    /// Emitted radiance towards the outgoing direction, W·m⁻²·sr⁻¹·nm⁻¹.
+    pub emission: SampledSpectrum,
+}
+
+impl MaterialTable {
+    /// Wrap a material and texture table. Texture references out of range are dropped
+    /// (the loaders never produce them; this keeps shading panic-free regardless).
+    pub fn new(mut materials: Vec<Material>, textures: Vec<Texture>, units: EmissiveUnits) -> Self {
+        if materials.is_empty() {
+            materials.push(Material::default());
+        }
+        let n = textures.len() as u32;
+        for m in &mut materials {
+            for slot in [
+                &mut m.base_color_texture,
+                &mut m.metallic_roughness_texture,
+                &mut m.normal_texture,
+                &mut m.emissive_texture,
+            ] {
+                if slot.is_some_and(|t| t.texture >= n) {
+                    *slot = None;
+                }
+            }
+        }
+        let emissive = materials.iter().map(|m| m.emissive.iter().any(|&c| c > 0.0)).collect();
+        Self { materials, textures, emissive_units: units, emissive }
+    }
+
+    /// The material `id` (clamped to the table).
+    #[inline]
+    pub fn get(&self, id: u32) -> &Material {
+        &self.materials[(id as usize).min(self.materials.len() - 1)]
+    }
+
+    /// True when material `id` emits light.
+    #[inline]
+    pub fn is_emissive(&self, id: u32) -> bool {
+        self.emissive.get(id as usize).copied().unwrap_or(false)
+    }
+
+    #[inline]
+    fn tex(&self, r: Option<TextureRef>, uv: Vec2) -> Option<Vec4> {
+        r.map(|r| self.textures[r.texture as usize].sample(uv))
+    }
+
+    /// Linear RGB emission (already in nits) at `uv` of material `id`.
+    #[inline]
+    pub fn emission_nits(&self, id: u32, uv: Vec2) -> Vec3 {
+        let m = self.get(id);
+        let mut e = Vec3::from(m.emissive) * self.emissive_units.to_nits();
+        if let Some(t) = self.tex(m.emissive_texture, uv) {
+            e *= t.truncate();
+        }
+        e
+    }
+
+    /// Spectral emitted radiance of material `id` at `uv` (front face).
+    #[inline]
+    pub fn emitted_radiance(
+        &self,
+        id: u32,
+        uv: Vec2,
+        lambda: &SampledWavelengths,
+    ) -> SampledSpectrum {
+        if !self.is_emissive(id) {
+            return SampledSpectrum::ZERO;
+        }
+        let e = self.emission_nits(id, uv);
+        RgbIlluminantSpectrum::new(e * NITS_TO_RADIANCE).sample(lambda)
+    }
+
+    /// Evaluate the material at a hit seen from direction `wo` (unit, pointing away).
+    /// `u_alpha` decides stochastic transparency.
+    pub fn shade(
+        &self,
+        sg: &SurfaceGeometry,
+        wo: Vec3,
+        lambda: &SampledWavelengths,
+        u_alpha: f32,
+    ) -> SurfaceResponse {
+        let m = self.get(sg.material);
+        let mut base = Vec4::from(m.base_color);
+        if let Some(t) = self.tex(m.base_color_texture, sg.uv) {
+            base *= t;
+        }
+        match m.alpha_mode {
+            AlphaMode::Opaque => {}
+            AlphaMode::Mask(cutoff) => {
+                if base.w < cutoff {
+                    return SurfaceResponse::PassThrough;
+                }
+            }
+            AlphaMode::Blend => {
+                if u_alpha >= base.w {
+                    return SurfaceResponse::PassThrough;
+                }
+            }
+        }
+        let rgb = base.truncate().clamp(Vec3::ZERO, Vec3::ONE);
+        if m.unlit {
+            // Unlit colours are display values: emit them at film luminance = colour.
+            return SurfaceResponse::Unlit(RgbIlluminantSpectrum::new(rgb).sample(lambda));
+        }
+        let front = wo.dot(sg.ng) >= 0.0;
+        // Shading normal, with the normal map applied (glTF 2.0 §3.9.3).
+        let mut ns = sg.ns;
+        let mut tangent = sg.tangent.truncate();
+        if let Some(t) = self.tex(m.normal_texture, sg.uv) {
+            let handed = if sg.tangent.w < 0.0 { -1.0 } else { 1.0 };
+            if tangent.length_squared() < 1e-12 {
+                tangent = sg.dpdu;
+            }
+            let f = Frame::from_normal_tangent(ns, tangent);
+            let c = Vec3::new(
+                (2.0 * t.x - 1.0) * m.normal_scale,
+                (2.0 * t.y - 1.0) * m.normal_scale * handed,
+                2.0 * t.z - 1.0,
+            );
+            let mapped = f.from_local(c).normalize_or(ns);
+            // A normal map must not flip the normal below the geometric surface.
+            if mapped.dot(sg.ng) > 1e-3 {
+                ns = mapped;
+            }
+        }
+        // Both faces scatter: the frame turns to the side the ray came from.
+        if !front {
+            ns = -ns;
+        }
+        if tangent.length_squared() < 1e-12 {
+            tangent = sg.dpdu;
+        }
+        let frame = Frame::from_normal_tangent(ns, tangent);
+
+        let (mut metallic, mut roughness) = (m.metallic, m.roughness);
+        if let Some(t) = self.tex(m.metallic_roughness_texture, sg.uv) {
+            roughness *= t.y;
+            metallic *= t.z;
+        }
+        let base_spec = RgbAlbedoSpectrum::new(rgb).sample(lambda);
+        let bsdf = if metallic <= 0.0 && m.specular_factor <= 0.0 {
+            // Blender exports "Specular IOR level 0" this way: a pure Lambertian surface.
+            Bsdf::Diffuse(DiffuseBsdf { reflectance: base_spec })
+        } else {
+            let roughness = roughness.clamp(0.0, 1.0);
+            Bsdf::MetalRough(MetalRoughBsdf {
+                base_color: base_spec,
+                metallic: metallic.clamp(0.0, 1.0),
+                alpha: roughness * roughness,
+                specular: m.specular_factor.clamp(0.0, 1.0),
+                specular_color: RgbAlbedoSpectrum::new(Vec3::from(m.specular_color)).sample(lambda),
+                ior: m.ior,
+            })
+        };
+        let emission = if front || m.double_sided {
+            self.emitted_radiance(sg.material, sg.uv, lambda)
+        } else {
+            SampledSpectrum::ZERO
+        };
+        SurfaceResponse::Scatter(ShadingPoint { bsdf, frame, emission })
+    }
+}

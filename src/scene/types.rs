@@ -1,0 +1,444 @@
+//! Plain data produced by the loaders (glTF, OBJ, scene files).
+//!
+//! Loaders know nothing about ECS or rendering: they turn a file into a [`LoadedScene`]
+//! and `scene::spawn` turns that into entities. All colours here are *linear* RGB
+//! (Rec.709 primaries); sRGB-encoded inputs are decoded by the loader.
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Triangle mesh in its local space. Shared (`Arc`) so instances do not copy vertex data.
+#[derive(Clone, Debug, Default)]
+pub struct MeshData {
+    /// Name from the file (mesh name, OBJ object), for `brume info` and errors.
+    pub name: String,
+    /// Vertex positions, local space, metres (finite: loaders reject NaN/Inf).
+    pub positions: Vec<Vec3>,
+    /// Per-vertex unit normals, same length as `positions` (generated when absent).
+    pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates set 0 (empty when absent).
+    pub uvs: Vec<Vec2>,
+    /// Per-vertex tangents (xyz unit, w = handedness ±1); empty when absent.
+    pub tangents: Vec<Vec4>,
+    /// Triangle list, 3 indices per triangle, each `< positions.len()` (validated).
+    pub indices: Vec<u32>,
+    /// Index into [`LoadedScene::materials`].
+    pub material: u32,
+}
+
+impl MeshData {
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+}
+
+/// One placement of a mesh in the world.
+#[derive(Clone, Debug)]
+pub struct MeshInstance {
+    /// The shared mesh.
+    pub mesh: Arc<MeshData>,
+    /// Local → world transform (may contain negative scale; determinant < 0 flips winding).
+    pub transform: Mat4,
+    /// Node name (for info and medium-from-extras lookups).
+    pub node_name: String,
+    /// Raw glTF node `extras` as JSON, if any (Blender Custom Properties).
+    pub extras: Option<serde_json::Value>,
+}
+
+/// glTF alpha mode.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum AlphaMode {
+    /// Fully opaque; alpha ignored.
+    #[default]
+    Opaque,
+    /// Alpha-tested: surfaces with alpha < cutoff are not there.
+    Mask(f32),
+    /// Alpha blended (rendered as stochastic transparency).
+    Blend,
+}
+
+/// A reference from a material slot to a texture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureRef {
+    /// Index into [`LoadedScene::textures`].
+    pub texture: u32,
+    /// Which UV set (only 0 is loaded at present).
+    pub texcoord: u32,
+}
+
+/// glTF metallic-roughness material (glTF 2.0 spec §3.9 and appendix B), linear values.
+#[derive(Clone, Debug)]
+pub struct Material {
+    /// Name from the file.
+    pub name: String,
+    /// Linear RGBA base colour factor, each in [0, 1].
+    pub base_color: [f32; 4],
+    /// Base-colour texture (sRGB-decoded to linear at load time).
+    pub base_color_texture: Option<TextureRef>,
+    /// Metallic factor in [0, 1].
+    pub metallic: f32,
+    /// Perceptual roughness in [0, 1] (GGX α = roughness²).
+    pub roughness: f32,
+    /// Metallic (B channel) / roughness (G channel) texture, linear.
+    pub metallic_roughness_texture: Option<TextureRef>,
+    /// Tangent-space normal map, linear.
+    pub normal_texture: Option<TextureRef>,
+    /// Normal map scale.
+    pub normal_scale: f32,
+    /// Linear RGB emission, already multiplied by KHR_materials_emissive_strength.
+    /// Units: nits (cd/m²) per glTF for a white (1,1,1) factor; see `film` for conversion.
+    pub emissive: [f32; 3],
+    /// Emissive texture (sRGB-decoded), multiplied with `emissive`.
+    pub emissive_texture: Option<TextureRef>,
+    /// Alpha mode.
+    pub alpha_mode: AlphaMode,
+    /// Whether back faces are shaded (glTF doubleSided).
+    pub double_sided: bool,
+    /// KHR_materials_specular specularFactor in [0, 1] (default 1; 0 = no dielectric specular).
+    pub specular_factor: f32,
+    /// KHR_materials_specular specularColorFactor, linear (default 1,1,1).
+    pub specular_color: [f32; 3],
+    /// KHR_materials_ior (default 1.5).
+    pub ior: f32,
+    /// KHR_materials_transmission factor in [0, 1] (0 = opaque).
+    pub transmission: f32,
+    /// KHR_materials_unlit: emit base colour, no lighting.
+    pub unlit: bool,
+    /// KHR_materials_volume, if present (parsed for later; not yet rendered).
+    pub volume: Option<VolumeDesc>,
+}
+
+/// KHR_materials_volume parameters (absorption inside a transmissive closed mesh).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeDesc {
+    /// Thickness factor, in the mesh's local units (m), ≥ 0.
+    pub thickness: f32,
+    /// Attenuation distance, m (> 0; +∞ = no absorption).
+    pub attenuation_distance: f32,
+    /// Linear RGB colour that white light becomes after `attenuation_distance`.
+    pub attenuation_color: [f32; 3],
+}
+
+impl Default for Material {
+    /// The glTF default material (white, metallic 1, roughness 1), as the spec mandates
+    /// for primitives without a material.
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            base_color: [1.0; 4],
+            base_color_texture: None,
+            metallic: 1.0,
+            roughness: 1.0,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
+            emissive: [0.0; 3],
+            emissive_texture: None,
+            alpha_mode: AlphaMode::Opaque,
+            double_sided: false,
+            specular_factor: 1.0,
+            specular_color: [1.0; 3],
+            ior: 1.5,
+            transmission: 0.0,
+            unlit: false,
+            volume: None,
+        }
+    }
+}
+
+/// Texture coordinate wrap mode (glTF sampler).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Wrap {
+    /// Tile.
+    #[default]
+    Repeat,
+    /// Tile with mirroring.
+    MirroredRepeat,
+    /// Clamp to edge.
+    ClampToEdge,
+}
+
+/// Texture magnification filter.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Filter {
+    /// Bilinear.
+    #[default]
+    Linear,
+    /// Nearest texel.
+    Nearest,
+}
+
+/// Texel storage. 8-bit images stay 8-bit (4 bytes a texel; a 2048² texture is 16 MiB, not
+/// 64 MiB as floats) and are decoded to linear on lookup through a 256-entry table;
+/// 16-bit and float images are stored as linear floats.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Texels {
+    /// 8-bit RGBA; with `srgb` the RGB channels are sRGB-encoded (alpha is always linear).
+    Rgba8 {
+        /// The texels.
+        data: Vec<[u8; 4]>,
+        /// RGB channels are sRGB-encoded.
+        srgb: bool,
+    },
+    /// Linear float RGBA.
+    Float(Vec<Vec4>),
+}
+
+impl Default for Texels {
+    fn default() -> Self {
+        Texels::Float(Vec::new())
+    }
+}
+
+impl From<Vec<Vec4>> for Texels {
+    fn from(v: Vec<Vec4>) -> Self {
+        Texels::Float(v)
+    }
+}
+
+/// sRGB-encoded 8-bit code → linear value (IEC 61966-2-1), for every code.
+static SRGB_TO_LINEAR_U8: std::sync::LazyLock<[f32; 256]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|i| {
+        let c = i as f32 / 255.0;
+        if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+    })
+});
+
+impl Texels {
+    /// Number of texels.
+    pub fn len(&self) -> usize {
+        match self {
+            Texels::Rgba8 { data, .. } => data.len(),
+            Texels::Float(v) => v.len(),
+        }
+    }
+
+    /// True when there are no texels.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Linear value of texel `i` (zero when out of range).
+    #[inline]
+    pub fn get(&self, i: usize) -> Vec4 {
+        match self {
+            Texels::Rgba8 { data, srgb } => match data.get(i) {
+                Some(&[r, g, b, a]) => {
+                    if *srgb {
+                        let lut = &*SRGB_TO_LINEAR_U8;
+                        Vec4::new(
+                            lut[r as usize],
+                            lut[g as usize],
+                            lut[b as usize],
+                            a as f32 / 255.0,
+                        )
+                    } else {
+                        Vec4::new(r as f32, g as f32, b as f32, a as f32) / 255.0
+                    }
+                }
+                None => Vec4::ZERO,
+            },
+            Texels::Float(v) => v.get(i).copied().unwrap_or(Vec4::ZERO),
+        }
+    }
+
+    /// All texels, linear.
+    pub fn iter(&self) -> impl Iterator<Item = Vec4> + '_ {
+        (0..self.len()).map(|i| self.get(i))
+    }
+}
+
+/// A decoded texture (sRGB-decoded on lookup where the slot is colour).
+#[derive(Clone, Debug, Default)]
+pub struct Texture {
+    /// Name or file name.
+    pub name: String,
+    /// Width in texels (≥ 1).
+    pub width: u32,
+    /// Height in texels (≥ 1).
+    pub height: u32,
+    /// Row-major texels, row 0 at the top of the image (glTF UV (0,0) = top-left).
+    pub texels: Texels,
+    /// Wrap in u.
+    pub wrap_s: Wrap,
+    /// Wrap in v.
+    pub wrap_t: Wrap,
+    /// Filter.
+    pub filter: Filter,
+}
+
+/// What kind of punctual light (KHR_lights_punctual units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Directional light; `illuminance` in lux (lm/m²) on a surface facing it.
+    Directional {
+        /// Illuminance, lux.
+        illuminance: f32,
+    },
+    /// Point light; `intensity` in candela (lm/sr).
+    Point {
+        /// Luminous intensity, cd.
+        intensity: f32,
+    },
+    /// Spot light; `intensity` in candela; cone angles in radians (0 ≤ inner < outer ≤ π/2).
+    Spot {
+        /// Luminous intensity on the axis, cd.
+        intensity: f32,
+        /// Inner cone angle, radians.
+        inner_cone: f32,
+        /// Outer cone angle, radians.
+        outer_cone: f32,
+    },
+}
+
+/// A punctual light placed in the world.
+#[derive(Clone, Debug)]
+pub struct Light {
+    /// Name.
+    pub name: String,
+    /// Kind and photometric intensity.
+    pub kind: LightKind,
+    /// Linear RGB colour (multiplies the intensity; white = (1,1,1)).
+    pub color: [f32; 3],
+    /// World position (ignored for directional).
+    pub position: Vec3,
+    /// Unit direction the light *travels* (node −Z in world space); unused for point lights.
+    pub direction: Vec3,
+    /// Range cut-off in metres, if any (glTF `range`).
+    pub range: Option<f32>,
+}
+
+/// Camera projection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Perspective; vertical field of view in radians, optional aspect (width/height).
+    Perspective {
+        /// Vertical FOV, radians, in (0, π).
+        yfov: f32,
+        /// Aspect ratio width/height if the file gives one.
+        aspect: Option<f32>,
+    },
+    /// Orthographic; half-extents in metres.
+    Orthographic {
+        /// Half width, m.
+        xmag: f32,
+        /// Half height, m.
+        ymag: f32,
+    },
+}
+
+/// A camera from the file.
+#[derive(Clone, Debug)]
+pub struct CameraDesc {
+    /// Name.
+    pub name: String,
+    /// Projection.
+    pub projection: Projection,
+    /// Camera → world (the camera looks down its local −Z, +Y up), no scale.
+    pub transform: Mat4,
+}
+
+/// File format of a loaded scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneFormat {
+    /// glTF JSON.
+    Gltf,
+    /// glTF binary.
+    Glb,
+    /// Wavefront OBJ.
+    Obj,
+}
+
+/// What the loader saw, for `brume info` and for the rules that depend on the producer.
+#[derive(Clone, Debug, Default)]
+pub struct SceneInfo {
+    /// Files loaded (for a scene file: every asset).
+    pub sources: Vec<PathBuf>,
+    /// `asset.generator` of glTF files (e.g. "Khronos glTF Blender I/O v5.2.41").
+    pub generator: Option<String>,
+    /// Extensions used and supported.
+    pub extensions_supported: Vec<String>,
+    /// Extensions present but not supported (one warning per file each).
+    pub extensions_unsupported: Vec<String>,
+    /// Non-fatal problems (skipped primitives, undecodable textures, ...).
+    pub warnings: Vec<String>,
+    /// glTF `scenes[i].extras` of the loaded scene (Blender scene Custom Properties).
+    pub scene_extras: Option<serde_json::Value>,
+}
+
+/// Everything a loader produced. Indices inside (materials, textures) are local to it;
+/// [`LoadedScene::append`] merges scenes and rebases them.
+#[derive(Clone, Debug, Default)]
+pub struct LoadedScene {
+    /// Mesh placements.
+    pub meshes: Vec<MeshInstance>,
+    /// Material table.
+    pub materials: Vec<Material>,
+    /// Texture table.
+    pub textures: Vec<Texture>,
+    /// Punctual lights.
+    pub lights: Vec<Light>,
+    /// Cameras.
+    pub cameras: Vec<CameraDesc>,
+    /// Diagnostics.
+    pub info: SceneInfo,
+}
+
+impl LoadedScene {
+    /// Total triangle count over all instances.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.mesh.triangle_count()).sum()
+    }
+
+    /// Merge `other` into `self`, applying `transform` to all its placements, lights and
+    /// cameras, and rebasing material and texture indices.
+    pub fn append(&mut self, mut other: LoadedScene, transform: Mat4) {
+        let mat_base = self.materials.len() as u32;
+        let tex_base = self.textures.len() as u32;
+        for m in &mut other.materials {
+            for slot in [
+                &mut m.base_color_texture,
+                &mut m.metallic_roughness_texture,
+                &mut m.normal_texture,
+                &mut m.emissive_texture,
+            ] {
+                if let Some(t) = slot {
+                    t.texture += tex_base;
+                }
+            }
+        }
+        for inst in &mut other.meshes {
+            inst.transform = transform * inst.transform;
+            if mat_base != 0 {
+                let mut mesh = (*inst.mesh).clone();
+                mesh.material += mat_base;
+                inst.mesh = Arc::new(mesh);
+            }
+        }
+        for l in &mut other.lights {
+            l.position = transform.transform_point3(l.position);
+            l.direction = transform.transform_vector3(l.direction).normalize_or(l.direction);
+        }
+        for c in &mut other.cameras {
+            c.transform = transform * c.transform;
+        }
+        self.meshes.extend(other.meshes);
+        self.materials.extend(other.materials);
+        self.textures.extend(other.textures);
+        self.lights.extend(other.lights);
+        self.cameras.extend(other.cameras);
+        let i = other.info;
+        self.info.sources.extend(i.sources);
+        if self.info.generator.is_none() {
+            self.info.generator = i.generator;
+        }
+        self.info.extensions_supported.extend(i.extensions_supported);
+        self.info.extensions_unsupported.extend(i.extensions_unsupported);
+        self.info.warnings.extend(i.warnings);
+        if self.info.scene_extras.is_none() {
+            self.info.scene_extras = i.scene_extras;
+        }
+    }
+}

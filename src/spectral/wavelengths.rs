@@ -1,0 +1,287 @@
+//! Wavelength sampling: the hero wavelength and its stratified rotations (Wilkie, Nawaz,
+//! Droske, Weidlich & Hanika 2014, "Hero Wavelength Spectral Sampling", EGSR, §4), drawn
+//! either uniformly or from the "visible" importance pdf `p(λ) ∝ cosh⁻²(0.0072 (λ − 538))`
+//! used by pbrt-v4 (`SampleVisibleWavelengths`) and Mitsuba 3, restricted to [360, 830] nm.
+//!
+//! Derivation of the truncated pdf (our own; checked by the tests below). With
+//! `a = 0.0072 nm⁻¹`, `μ = 538 nm`, `∫ cosh⁻²(a(λ − μ)) dλ = tanh(a(λ − μ)) / a`, so on
+//! [λ_min, λ_max] with `T_lo = tanh(a(λ_min − μ))`, `T_hi = tanh(a(λ_max − μ))`:
+//! - `p(λ) = a / ((T_hi − T_lo) cosh²(a(λ − μ)))`,
+//! - `CDF(λ) = (tanh(a(λ − μ)) − T_lo) / (T_hi − T_lo)`,
+//! - `λ(u) = μ + atanh(T_lo + u (T_hi − T_lo)) / a`.
+//!
+//! Numerically `T_lo = tanh(−1.2816) = −0.856 910 6…`, `T_hi = tanh(2.1024) = 0.970 591 3…`,
+//! and the normalisation `a / (T_hi − T_lo) = 0.003 939 804…` nm⁻¹ (pbrt-v4 prints 0.0039398042).
+
+use super::{LAMBDA_MAX, LAMBDA_MIN, N_WAVELENGTHS, SampledSpectrum};
+
+/// Slope `a` of the visible pdf, in nm⁻¹.
+const VIS_A: f32 = 0.0072;
+/// Centre `μ` of the visible pdf, in nm.
+const VIS_MU: f32 = 538.0;
+/// `tanh(a (λ_min − μ))` (f64-evaluated, see module docs; re-derived in the tests).
+const VIS_T_LO: f32 = -0.856_910_6;
+/// `tanh(a (λ_max − μ))`.
+const VIS_T_HI: f32 = 0.970_591_35;
+/// `a / (T_hi − T_lo)`, in nm⁻¹.
+const VIS_NORM: f32 = VIS_A / (VIS_T_HI - VIS_T_LO);
+
+/// Density of the visible-light wavelength distribution at `lambda` (nm), in nm⁻¹;
+/// 0 outside [[`LAMBDA_MIN`], [`LAMBDA_MAX`]] and for NaN.
+#[inline]
+pub fn visible_wavelength_pdf(lambda: f32) -> f32 {
+    if !(LAMBDA_MIN..=LAMBDA_MAX).contains(&lambda) {
+        return 0.0;
+    }
+    let c = (VIS_A * (lambda - VIS_MU)).cosh();
+    VIS_NORM / (c * c)
+}
+
+/// Sample a wavelength (nm) from [`visible_wavelength_pdf`] with the exact inverse CDF;
+/// `u ∈ [0, 1)` (values outside are clamped). The result always lies in [360, 830] nm.
+#[inline]
+pub fn sample_visible_wavelength(u: f32) -> f32 {
+    let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
+    let t = VIS_T_LO + u * (VIS_T_HI - VIS_T_LO);
+    (VIS_MU + t.atanh() / VIS_A).clamp(LAMBDA_MIN, LAMBDA_MAX)
+}
+
+/// The CDF of [`visible_wavelength_pdf`]: maps a wavelength (nm) back to the `u` that
+/// [`sample_visible_wavelength`] turns into it. Clamped to [0, 1] outside the range.
+#[inline]
+pub fn invert_visible_wavelength(lambda: f32) -> f32 {
+    if lambda.is_nan() {
+        return 0.0;
+    }
+    let lambda = lambda.clamp(LAMBDA_MIN, LAMBDA_MAX);
+    ((VIS_A * (lambda - VIS_MU)).tanh() - VIS_T_LO) / (VIS_T_HI - VIS_T_LO)
+}
+
+/// Density of the uniform wavelength distribution on [360, 830] nm, in nm⁻¹ (0 outside).
+#[inline]
+pub fn uniform_wavelength_pdf(lambda: f32) -> f32 {
+    if (LAMBDA_MIN..=LAMBDA_MAX).contains(&lambda) { 1.0 / (LAMBDA_MAX - LAMBDA_MIN) } else { 0.0 }
+}
+
+/// The wavelengths one path carries and the pdf each was drawn with.
+///
+/// `lambda[0]` is the hero wavelength; `lambda[i]` comes from the rotated uniform number
+/// `u_i = (u + i/4) mod 1` pushed through the same inverse CDF (Wilkie et al. 2014, eq. 6,
+/// applied in primary-sample space so the rotations follow the importance pdf).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampledWavelengths {
+    lambda: [f32; N_WAVELENGTHS],
+    pdf: [f32; N_WAVELENGTHS],
+}
+
+/// `(u + i/N) mod 1`, kept strictly below 1.
+#[inline]
+fn rotated(u: f32, i: usize) -> f32 {
+    let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
+    let mut v = u + i as f32 / N_WAVELENGTHS as f32;
+    if v >= 1.0 {
+        v -= 1.0;
+    }
+    v.min(1.0 - f32::EPSILON / 2.0)
+}
+
+impl SampledWavelengths {
+    /// Hero + 3 rotations, each importance-sampled from the visible pdf; `u ∈ [0, 1)`.
+    #[inline]
+    pub fn sample_visible(u: f32) -> Self {
+        let lambda = std::array::from_fn(|i| sample_visible_wavelength(rotated(u, i)));
+        let pdf = lambda.map(visible_wavelength_pdf);
+        Self { lambda, pdf }
+    }
+
+    /// Hero + 3 rotations, uniform on [360, 830] nm; `u ∈ [0, 1)`.
+    #[inline]
+    pub fn sample_uniform(u: f32) -> Self {
+        let lambda = std::array::from_fn(|i| {
+            (LAMBDA_MIN + rotated(u, i) * (LAMBDA_MAX - LAMBDA_MIN)).clamp(LAMBDA_MIN, LAMBDA_MAX)
+        });
+        Self { lambda, pdf: [1.0 / (LAMBDA_MAX - LAMBDA_MIN); N_WAVELENGTHS] }
+    }
+
+    /// Wavelength `i` in nm (`i < N_WAVELENGTHS`; larger indices return the hero).
+    #[inline]
+    pub fn lambda(&self, i: usize) -> f32 {
+        self.lambda.get(i).copied().unwrap_or(self.lambda[0])
+    }
+
+    /// The pdf (nm⁻¹) each wavelength was sampled with; 0 for terminated secondaries.
+    #[inline]
+    pub fn pdf(&self) -> SampledSpectrum {
+        SampledSpectrum(self.pdf)
+    }
+
+    /// Keep only the hero wavelength (for wavelength-dependent events such as dispersion):
+    /// secondary pdfs become 0 and the hero pdf is divided by 4, so the 1/4-weighted
+    /// estimator of [`super::spectrum_to_xyz`] stays unbiased. Idempotent.
+    #[inline]
+    pub fn terminate_secondary(&mut self) {
+        if self.secondary_terminated() {
+            return;
+        }
+        for p in &mut self.pdf[1..] {
+            *p = 0.0;
+        }
+        self.pdf[0] /= N_WAVELENGTHS as f32;
+    }
+
+    /// True once [`Self::terminate_secondary`] has been called.
+    #[inline]
+    pub fn secondary_terminated(&self) -> bool {
+        self.pdf[1..].iter().all(|&p| p == 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Tiny deterministic RNG (SplitMix64) so the statistical tests are reproducible.
+    fn splitmix(state: &mut u64) -> f32 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    #[test]
+    fn visible_constants_match_derivation() {
+        let a = 0.0072f64;
+        let t_lo = (a * (360.0 - 538.0)).tanh();
+        let t_hi = (a * (830.0 - 538.0)).tanh();
+        // f32 storage: 1 ulp near 0.9 is 6e-8, so 2e-7 allows rounding only.
+        assert!((VIS_T_LO as f64 - t_lo).abs() < 2e-7, "T_lo {VIS_T_LO} vs {t_lo}");
+        assert!((VIS_T_HI as f64 - t_hi).abs() < 2e-7, "T_hi {VIS_T_HI} vs {t_hi}");
+        let norm = a / (t_hi - t_lo);
+        // relative 1e-6: f32 rounding of the quotient of two rounded constants.
+        assert!(
+            ((VIS_NORM as f64 - norm) / norm).abs() < 1e-6,
+            "norm {VIS_NORM} vs derived {norm} (pbrt prints 0.0039398042)"
+        );
+    }
+
+    #[test]
+    fn visible_pdf_integrates_to_one() {
+        // Composite Simpson on [360, 830] with 4700 intervals (h = 0.1 nm); the integrand is
+        // smooth, so the quadrature error is ~h⁴ and f32 evaluation error (~1e-7 relative)
+        // dominates: 1e-5 is 100× that.
+        let n = 4700;
+        let h = (LAMBDA_MAX - LAMBDA_MIN) as f64 / n as f64;
+        let mut s = 0.0;
+        for k in 0..=n {
+            let l = LAMBDA_MIN as f64 + k as f64 * h;
+            let w = if k == 0 || k == n {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            s += w * visible_wavelength_pdf(l as f32) as f64;
+        }
+        let integral = s * h / 3.0;
+        assert!((integral - 1.0).abs() < 1e-5, "∫p = {integral} over [360, 830]");
+        assert_eq!(visible_wavelength_pdf(359.9), 0.0, "pdf below range");
+        assert_eq!(visible_wavelength_pdf(830.1), 0.0, "pdf above range");
+        assert_eq!(visible_wavelength_pdf(f32::NAN), 0.0, "pdf of NaN");
+    }
+
+    #[test]
+    fn visible_sample_invert_round_trip() {
+        for k in 0..=1000 {
+            let u = k as f32 / 1000.0 * 0.999_999;
+            let l = sample_visible_wavelength(u);
+            assert!((LAMBDA_MIN..=LAMBDA_MAX).contains(&l), "u = {u} → λ = {l} out of range");
+            let u2 = invert_visible_wavelength(l);
+            // atanh amplifies f32 error near u = 1 (dλ/du ≈ 1/p ≈ 2.6e3 nm at 830 nm); 2e-5
+            // in u is a few ulps of λ there.
+            assert!((u - u2).abs() < 2e-5, "u = {u} → λ = {l} → u' = {u2}");
+        }
+        assert_eq!(sample_visible_wavelength(0.0), LAMBDA_MIN, "u = 0 maps to λ_min");
+        assert!((sample_visible_wavelength(1.0) - LAMBDA_MAX).abs() < 0.05, "u = 1 → λ_max");
+    }
+
+    #[test]
+    fn visible_sample_derivative_matches_pdf() {
+        // dλ/du = 1 / p(λ): central differences with du = 1e-3 (f32 λ error ~3e-5 nm, so the
+        // derivative error ~3e-2 relative at worst; truncation ~du² ≪ that). Tolerance 1 %.
+        for k in 1..20 {
+            let u = k as f32 / 20.0;
+            let du = 1e-3;
+            let dl = (sample_visible_wavelength(u + du) - sample_visible_wavelength(u - du))
+                / (2.0 * du);
+            let p = visible_wavelength_pdf(sample_visible_wavelength(u));
+            assert!((dl * p - 1.0).abs() < 1e-2, "u = {u}: dλ/du·p = {}", dl * p);
+        }
+    }
+
+    #[test]
+    fn visible_sampling_chi_square() {
+        // 47 bins of 10 nm, 200 000 samples; expected counts from the exact CDF. With 46
+        // degrees of freedom the 0.999 quantile of χ² is 81.4: a correct sampler fails with
+        // probability 0.1 % (and the seed is fixed, so the test is deterministic).
+        let bins = 47;
+        let n = 200_000;
+        let mut hist = vec![0u32; bins];
+        let mut state = 0x00C0_FFEE_u64;
+        for _ in 0..n {
+            let l = sample_visible_wavelength(splitmix(&mut state));
+            let b = (((l - LAMBDA_MIN) / 10.0) as usize).min(bins - 1);
+            hist[b] += 1;
+        }
+        let mut chi2 = 0.0;
+        for (b, &count) in hist.iter().enumerate() {
+            let lo = LAMBDA_MIN + 10.0 * b as f32;
+            let p = invert_visible_wavelength(lo + 10.0) - invert_visible_wavelength(lo);
+            let e = p as f64 * n as f64;
+            assert!(e > 5.0, "bin {b} expected count {e} too small for χ²");
+            chi2 += (count as f64 - e).powi(2) / e;
+        }
+        assert!(chi2 < 81.4, "χ² = {chi2} with 46 dof (hist {hist:?})");
+    }
+
+    #[test]
+    fn rotations_are_stratified_and_pdfs_consistent() {
+        let u = 0.8;
+        let w = SampledWavelengths::sample_visible(u);
+        for i in 0..N_WAVELENGTHS {
+            let expected_u = (u + i as f32 / 4.0) % 1.0;
+            let back = invert_visible_wavelength(w.lambda(i));
+            // same round-trip tolerance as visible_sample_invert_round_trip.
+            assert!(
+                (back - expected_u).abs() < 2e-5,
+                "u = {u}, i = {i}: u_i = {back}, want {expected_u}"
+            );
+            assert_eq!(w.pdf()[i], visible_wavelength_pdf(w.lambda(i)), "pdf_{i} for u = {u}");
+        }
+        let uw = SampledWavelengths::sample_uniform(0.25);
+        let want = [477.5, 595.0, 712.5, 360.0];
+        for (i, want) in want.into_iter().enumerate() {
+            // 1e-3 nm: f32 rounding of 360 + u·470.
+            assert!(
+                (uw.lambda(i) - want).abs() < 1e-3,
+                "uniform u = 0.25, i = {i}: {}",
+                uw.lambda(i)
+            );
+            assert_eq!(uw.pdf()[i], 1.0 / 470.0, "uniform pdf_{i}");
+        }
+    }
+
+    #[test]
+    fn terminate_secondary_keeps_hero_weight() {
+        let mut w = SampledWavelengths::sample_visible(0.3);
+        let hero_pdf = w.pdf()[0];
+        assert!(!w.secondary_terminated(), "fresh wavelengths are not terminated");
+        w.terminate_secondary();
+        assert!(w.secondary_terminated(), "terminated after call");
+        assert_eq!(w.pdf().0, [hero_pdf / 4.0, 0.0, 0.0, 0.0], "pdfs after termination");
+        w.terminate_secondary();
+        assert_eq!(w.pdf()[0], hero_pdf / 4.0, "second call must not divide again");
+    }
+}

@@ -1,0 +1,216 @@
+//! The `brume` binary end to end: renders write their outputs; every bad input gives one
+//! clear error line naming the file, a non-zero exit, no panic and no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn brume(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_brume")).args(args).output().expect("run brume")
+}
+
+fn repo(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("brume-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+#[test]
+fn renders_the_default_scene_to_png_and_exr() {
+    let d = scratch("default");
+    let (png, exr) = (d.join("p.png"), d.join("p.exr"));
+    let out = brume(&[
+        "render",
+        &repo("scenes/platforms.toml"),
+        "--width",
+        "48",
+        "--height",
+        "27",
+        "--spp",
+        "2",
+        "-o",
+        png.to_str().unwrap(),
+        "--exr",
+        exr.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "render failed: {stderr}");
+    assert!(
+        stderr.contains("samples/s") && stderr.contains("rays/s"),
+        "stats line missing: {stderr}"
+    );
+    assert!(stderr.contains("bad samples: 0"), "bad-sample count missing or non-zero: {stderr}");
+    let img = image::open(&png).expect("PNG decodes");
+    assert_eq!((img.width(), img.height()), (48, 27));
+    let (w, h, px) = brume::film::read_exr(&exr).expect("EXR reads");
+    assert_eq!((w, h), (48, 27));
+    assert!(px.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "EXR has bad pixels");
+    assert!(px.iter().any(|p| p.max_element() > 0.0), "EXR is black");
+    // Nothing else was left in the folder (no temporary files).
+    let n = std::fs::read_dir(&d).unwrap().count();
+    assert_eq!(n, 2, "unexpected files left in {}", d.display());
+}
+
+#[test]
+fn quiet_render_prints_nothing() {
+    let d = scratch("quiet");
+    let png = d.join("q.png");
+    let out = brume(&[
+        "render",
+        &repo("tests/fixtures/good/triangle.gltf"),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--spp",
+        "1",
+        "-q",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "-q must silence stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(png.exists());
+}
+
+#[test]
+fn info_lists_contents_and_effects() {
+    let out = brume(&["info", &repo("scenes/platforms.toml")]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for want in [
+        "meshes:",
+        "triangles",
+        "materials:",
+        "textures:",
+        "lights: 1",
+        "cameras:",
+        "effects:",
+        "unsupported",
+    ] {
+        assert!(stdout.contains(want), "`brume info` output lacks {want:?}:\n{stdout}");
+    }
+    assert!(stdout.contains("directional, 100000 lux"), "sun not listed:\n{stdout}");
+}
+
+/// One error line on stderr that names `file`, a failing exit code, and no output file.
+fn assert_clean_failure(args: &[&str], file: &str, out_png: &Path) {
+    let out = brume(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert_eq!(out.status.code(), Some(1), "{args:?}: exit code (a panic gives 101): {stderr}");
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: expected one error line, got:\n{stderr}");
+    assert!(lines[0].starts_with("error: "), "{args:?}: {stderr}");
+    assert!(lines[0].contains(file), "{args:?}: error does not name {file}: {stderr}");
+    assert!(!out_png.exists(), "{args:?} left an output file");
+}
+
+#[test]
+fn every_bad_fixture_fails_cleanly() {
+    let d = scratch("bad");
+    let png = d.join("never.png");
+    let bad = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad");
+    let mut n = 0;
+    for e in std::fs::read_dir(&bad).expect("fixtures/bad") {
+        let path = e.unwrap().path();
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !matches!(ext, "gltf" | "glb" | "obj" | "toml") {
+            continue; // side files (MTL, ...)
+        }
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let p = path.to_string_lossy().into_owned();
+        assert_clean_failure(
+            &[
+                "render",
+                &p,
+                "--spp",
+                "1",
+                "--width",
+                "4",
+                "--height",
+                "4",
+                "-o",
+                png.to_str().unwrap(),
+            ],
+            &name,
+            &png,
+        );
+        let out = brume(&["info", &p]);
+        assert!(
+            !out.status.success() && out.status.code() == Some(1),
+            "info {name} should fail cleanly"
+        );
+        n += 1;
+    }
+    assert!(n >= 20, "expected the full set of bad fixtures, found {n}");
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "bad renders left files behind");
+}
+
+#[test]
+fn missing_scene_and_unknown_format_fail_cleanly() {
+    let d = scratch("missing");
+    let png = d.join("x.png");
+    assert_clean_failure(
+        &["render", "/nonexistent/scene.glb", "-o", png.to_str().unwrap()],
+        "scene.glb",
+        &png,
+    );
+    let fbx = d.join("model.fbx");
+    std::fs::write(&fbx, b"not a model").unwrap();
+    assert_clean_failure(
+        &["render", fbx.to_str().unwrap(), "-o", png.to_str().unwrap()],
+        "model.fbx",
+        &png,
+    );
+}
+
+#[test]
+fn unwritable_output_fails_without_leaving_files() {
+    let d = scratch("unwritable");
+    let target = d.join("no/such/dir/out.png");
+    let out = brume(&[
+        "render",
+        &repo("tests/fixtures/good/triangle.gltf"),
+        "--width",
+        "4",
+        "--height",
+        "4",
+        "--spp",
+        "1",
+        "-o",
+        target.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("out.png"), "error must name the output: {stderr}");
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+}
+
+#[test]
+fn bad_flag_values_are_errors() {
+    let d = scratch("flags");
+    let png = d.join("x.png");
+    let scene = repo("tests/fixtures/good/triangle.gltf");
+    for (flag, val, msg) in [
+        ("--tone-map", "bogus", "tone"),
+        ("--spp", "0", "spp"),
+        ("--width", "0", "width"),
+        ("--max-depth", "0", "depth"),
+    ] {
+        let out = brume(&["render", &scene, flag, val, "-o", png.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{flag} {val}: {stderr}");
+        assert!(stderr.contains(msg), "{flag} {val}: message should mention {msg}: {stderr}");
+        assert!(!png.exists());
+    }
+}

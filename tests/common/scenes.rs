@@ -1,0 +1,111 @@
+//! Small analytic scenes built in code for the physics tests.
+
+#![allow(dead_code)]
+
+use std::sync::Arc;
+
+use brume::scene::{LoadedScene, Material, MeshData, MeshInstance};
+use glam::{Mat4, Vec2, Vec3};
+
+/// A Lambertian material (no specular lobe: KHR_materials_specular factor 0).
+pub fn lambert(rgb: [f32; 3]) -> Material {
+    Material {
+        name: "lambert".into(),
+        base_color: [rgb[0], rgb[1], rgb[2], 1.0],
+        metallic: 0.0,
+        roughness: 1.0,
+        specular_factor: 0.0,
+        ..Material::default()
+    }
+}
+
+/// A closed, convex, flat-shaded UV sphere (un-indexed so every triangle has its own
+/// face normal; shading and geometric normals agree exactly).
+pub fn flat_sphere(radius: f32, rings: u32, segments: u32, material: u32) -> MeshData {
+    let p = |i: u32, j: u32| {
+        let theta = std::f32::consts::PI * i as f32 / rings as f32;
+        let phi = 2.0 * std::f32::consts::PI * j as f32 / segments as f32;
+        Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()) * radius
+    };
+    let mut positions = Vec::new();
+    let mut tri = |a: Vec3, b: Vec3, c: Vec3, positions: &mut Vec<Vec3>| {
+        if (b - a).cross(c - a).length_squared() > 0.0 {
+            positions.extend([a, b, c]);
+        }
+    };
+    for i in 0..rings {
+        for j in 0..segments {
+            let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+            // Counter-clockwise seen from outside.
+            tri(a, d, c, &mut positions);
+            tri(a, c, b, &mut positions);
+        }
+    }
+    let mut normals = Vec::with_capacity(positions.len());
+    for t in positions.chunks_exact(3) {
+        let mut n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+        // Make sure the normal points outwards.
+        if n.dot(t[0] + t[1] + t[2]) < 0.0 {
+            n = -n;
+        }
+        normals.extend([n; 3]);
+    }
+    let indices = (0..positions.len() as u32).collect();
+    MeshData {
+        name: "sphere".into(),
+        uvs: vec![Vec2::ZERO; positions.len()],
+        positions,
+        normals,
+        tangents: vec![],
+        indices,
+        material,
+    }
+}
+
+/// A square in the XZ plane at y = 0, normal +Y, side `2 * half`.
+pub fn ground_quad(half: f32, material: u32) -> MeshData {
+    MeshData {
+        name: "ground".into(),
+        positions: vec![
+            Vec3::new(-half, 0.0, -half),
+            Vec3::new(half, 0.0, -half),
+            Vec3::new(half, 0.0, half),
+            Vec3::new(-half, 0.0, half),
+        ],
+        normals: vec![Vec3::Y; 4],
+        uvs: vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y],
+        tangents: vec![],
+        indices: vec![0, 2, 1, 0, 3, 2],
+        material,
+    }
+}
+
+/// A scene from meshes (identity transforms) and materials.
+pub fn scene(meshes: Vec<MeshData>, materials: Vec<Material>) -> LoadedScene {
+    LoadedScene {
+        meshes: meshes
+            .into_iter()
+            .map(|m| MeshInstance {
+                mesh: Arc::new(m),
+                transform: Mat4::IDENTITY,
+                node_name: "node".into(),
+                extras: None,
+            })
+            .collect(),
+        materials,
+        ..Default::default()
+    }
+}
+
+/// Luminance (film Y) of every pixel of a linear Rec.709 image.
+pub fn luminances(linear: &[Vec3]) -> Vec<f64> {
+    linear.iter().map(|c| (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z) as f64).collect()
+}
+
+/// Mean and standard error of the mean.
+pub fn mean_and_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (mean, (var / n).sqrt())
+}

@@ -1,0 +1,199 @@
+//! Sampling routines of the renderer core, through the shared χ² harness: wavelengths,
+//! light selection by power, points on emissive triangles; plus pdf consistency of light
+//! samples with the pdfs MIS uses.
+
+mod common;
+
+use std::sync::Arc;
+
+use brume::accel::{Placement, SceneGeometry};
+use brume::lights::LightSet;
+use brume::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
+use brume::scene::{Light, LightKind, Material, MeshData};
+use brume::spectral::{
+    LAMBDA_MAX, LAMBDA_MIN, SampledWavelengths, sample_visible_wavelength, visible_wavelength_pdf,
+};
+use common::chi2::*;
+use glam::{Mat4, Vec2, Vec3};
+
+#[test]
+fn visible_wavelength_sampling_chi2() {
+    let cfg = Chi2Config { n_tests: 1, ..Chi2Config::default() };
+    chi2_interval(
+        "visible_wavelengths",
+        &cfg,
+        (LAMBDA_MIN as f64, LAMBDA_MAX as f64),
+        101,
+        |u, _| Some(sample_visible_wavelength(u.x)),
+        visible_wavelength_pdf,
+    )
+    .assert_ok();
+}
+
+#[test]
+fn every_rotated_wavelength_follows_the_visible_pdf() {
+    // Each of the 4 carried wavelengths (hero and rotations) must be distributed by the
+    // pdf it reports, or the spectral estimator is biased.
+    let cfg = Chi2Config { n_tests: 4, n_samples: 200_000, ..Chi2Config::default() };
+    for k in 0..4 {
+        chi2_interval(
+            &format!("rotated_wavelength_{k}"),
+            &cfg,
+            (LAMBDA_MIN as f64, LAMBDA_MAX as f64),
+            61,
+            |u, _| Some(SampledWavelengths::sample_visible(u.x).lambda(k)),
+            visible_wavelength_pdf,
+        )
+        .assert_ok();
+        let w = SampledWavelengths::sample_visible(0.37);
+        let reported = w.pdf()[k];
+        let expected = visible_wavelength_pdf(w.lambda(k));
+        assert!(
+            (reported - expected).abs() <= 1e-5 * expected,
+            "wavelength {k}: reported pdf {reported} vs pdf(λ) {expected}"
+        );
+    }
+}
+
+fn emissive(nits: f32) -> Material {
+    Material {
+        name: "emitter".into(),
+        emissive: [nits; 3],
+        base_color: [0.0, 0.0, 0.0, 1.0],
+        metallic: 0.0,
+        specular_factor: 0.0,
+        ..Material::default()
+    }
+}
+
+fn triangle(v: [Vec3; 3], material: u32) -> Arc<MeshData> {
+    Arc::new(MeshData {
+        name: "tri".into(),
+        normals: vec![],
+        uvs: vec![Vec2::ZERO; 3],
+        tangents: vec![],
+        indices: vec![0, 1, 2],
+        positions: v.to_vec(),
+        material,
+    })
+}
+
+fn point(intensity: f32, p: Vec3) -> Light {
+    Light {
+        name: "p".into(),
+        kind: LightKind::Point { intensity },
+        color: [1.0; 3],
+        position: p,
+        direction: -Vec3::Y,
+        range: None,
+    }
+}
+
+#[test]
+fn light_selection_is_proportional_to_power_chi2() {
+    // Three point lights and two emissive triangles of different power.
+    let geometry = SceneGeometry::build(&[
+        Placement {
+            mesh: triangle([Vec3::ZERO, Vec3::X, Vec3::Z], 0),
+            transform: Mat4::from_translation(Vec3::Y * 2.0),
+        },
+        Placement {
+            mesh: triangle([Vec3::ZERO, Vec3::X * 2.0, Vec3::Z], 1),
+            transform: Mat4::from_translation(Vec3::Y * 3.0),
+        },
+    ]);
+    let materials =
+        MaterialTable::new(vec![emissive(100.0), emissive(300.0)], vec![], EmissiveUnits::Nits);
+    let lights = LightSet::build(
+        &[point(10.0, Vec3::Y), point(40.0, Vec3::X), point(5.0, Vec3::Z)],
+        &geometry,
+        &materials,
+        None,
+    );
+    assert_eq!(lights.len(), 5);
+    // Power of an isotropic point light: 4π I; of a one-sided Lambertian emitter: π L A.
+    let pi = std::f32::consts::PI;
+    let lum = NITS_TO_RADIANCE;
+    let expected = [
+        4.0 * pi * 10.0 * lum,
+        4.0 * pi * 40.0 * lum,
+        4.0 * pi * 5.0 * lum,
+        pi * 100.0 * 0.5 * lum,
+        pi * 300.0 * 1.0 * lum,
+    ];
+    let total: f32 = expected.iter().sum();
+    for (i, e) in expected.iter().enumerate() {
+        let pmf = lights.selection_pmf(i);
+        // The triangle order in the light list follows the BVH order, so compare as sets.
+        let any = expected.iter().any(|x| ((x / total) - pmf).abs() < 1e-5);
+        assert!(any, "light {i}: pmf {pmf} matches no expected power share ({e})");
+    }
+    let cfg = Chi2Config::default();
+    chi2_discrete(
+        "light_selection",
+        &cfg,
+        lights.len(),
+        |u, _| lights.select(u.x).map(|(i, _)| i),
+        |i| lights.selection_pmf(i),
+    )
+    .assert_ok();
+}
+
+#[test]
+fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
+    let v = [Vec3::new(-1.0, 2.0, -1.0), Vec3::new(2.0, 2.5, -0.5), Vec3::new(0.0, 2.2, 1.5)];
+    // Wound so the normal faces down, towards the shading point at the origin.
+    let geometry = SceneGeometry::build(&[Placement {
+        mesh: triangle([v[0], v[2], v[1]], 0),
+        transform: Mat4::IDENTITY,
+    }]);
+    let materials = MaterialTable::new(vec![emissive(50.0)], vec![], EmissiveUnits::Nits);
+    let lights = LightSet::build(&[], &geometry, &materials, None);
+    let lambda = SampledWavelengths::sample_visible(0.5);
+    let p_ref = Vec3::new(0.1, 0.0, 0.2);
+    let mut rng = brume::sampling::Pcg32::new(3, 1);
+    for k in 0..2000 {
+        let u = Vec2::new(rng.next_f32(), rng.next_f32());
+        let Some(ls) = lights.sample(p_ref, rng.next_f32(), u, &lambda, &geometry, &materials)
+        else {
+            panic!("sample {k} failed for a light facing the point");
+        };
+        // Find the sampled point on the triangle along wi and ask for the MIS pdf there.
+        let hit = geometry
+            .intersect(&brume::geometry::Ray::new(p_ref, ls.wi))
+            .expect("wi must hit the emitter");
+        let sg = geometry.surface(&hit);
+        let pdf = lights.triangle_pdf(hit.triangle, p_ref, &sg);
+        assert!(
+            (pdf - ls.pdf).abs() <= 1e-3 * ls.pdf,
+            "sample {k}: light-sample pdf {} vs triangle_pdf {pdf}",
+            ls.pdf
+        );
+        assert!(!ls.delta);
+    }
+    // Uniform in area: project the sampled points to barycentric-like (u, v) on a plane and
+    // test against a constant density.
+    let tri = geometry.triangle_positions(0);
+    let e1 = tri[1] - tri[0];
+    let e2 = tri[2] - tri[0];
+    let cfg = Chi2Config { n_samples: 200_000, ..Chi2Config::default() };
+    chi2_plane(
+        "emissive_triangle_area",
+        &cfg,
+        &PlaneDomain { min: (0.0, 0.0), max: (1.0, 1.0), nx: 21, ny: 21 },
+        |u, ul| {
+            let ls = lights.sample(p_ref, ul, u, &lambda, &geometry, &materials)?;
+            let hit = geometry.intersect(&brume::geometry::Ray::new(p_ref, ls.wi))?;
+            let p = geometry.surface(&hit).p - tri[0];
+            // Solve p = a e1 + b e2 in the triangle's plane.
+            let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+            let (p1, p2) = (p.dot(e1), p.dot(e2));
+            let det = d11 * d22 - d12 * d12;
+            let a = (d22 * p1 - d12 * p2) / det;
+            let b = (d11 * p2 - d12 * p1) / det;
+            Some(Vec2::new(a, b))
+        },
+        |q: Vec2| if q.x >= 0.0 && q.y >= 0.0 && q.x + q.y <= 1.0 { 2.0 } else { 0.0 },
+    )
+    .assert_ok();
+}

@@ -1,0 +1,157 @@
+//! ECS pipeline wiring: custom systems plug into any stage, and renders are deterministic
+//! whatever the thread count.
+
+mod common;
+
+use bevy_ecs::prelude::*;
+use brume::app::{
+    BuildNotes, BuildSystems, CameraOverride, DevelopSystems, DevelopedImage, Effects, FilmBuffer,
+    Geometry, PunctualLight, RenderSettings, Renderer, Stage,
+};
+use brume::camera::Camera;
+use brume::scene::{Light, LightKind};
+use common::scenes::*;
+use glam::Vec3;
+
+fn small_scene() -> brume::scene::LoadedScene {
+    let mut s = scene(
+        vec![ground_quad(5.0, 0), flat_sphere(0.7, 12, 24, 1)],
+        vec![lambert([0.6, 0.5, 0.4]), lambert([0.2, 0.4, 0.8])],
+    );
+    s.meshes[1].transform = glam::Mat4::from_translation(Vec3::new(0.0, 0.7, 0.0));
+    s
+}
+
+fn camera() -> Camera {
+    Camera::look_at(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.5, 0.0), Vec3::Y, 0.9)
+}
+
+/// A Build-stage system that adds a light before the light sampler is built.
+fn add_user_light(mut commands: Commands) {
+    commands.spawn(PunctualLight(Light {
+        name: "user light".into(),
+        kind: LightKind::Point { intensity: 500.0 },
+        color: [1.0, 0.9, 0.8],
+        position: Vec3::new(1.0, 3.0, 1.0),
+        direction: -Vec3::Y,
+        range: None,
+    }));
+}
+
+#[test]
+fn build_system_can_add_a_light() {
+    let settings = RenderSettings { width: 16, height: 12, spp: 4, ..Default::default() };
+    // Without the system the scene has no light: the default sun is added.
+    let mut plain = Renderer::new(settings.clone());
+    plain.world_mut().insert_resource(CameraOverride(camera()));
+    plain.set_scene(small_scene());
+    plain.run().unwrap();
+    assert!(
+        plain.world().resource::<Effects>().default_light,
+        "default sun expected without user light"
+    );
+
+    let mut r = Renderer::new(settings);
+    r.world_mut().insert_resource(CameraOverride(camera()));
+    r.set_scene(small_scene());
+    r.add_systems(Stage::Build, add_user_light.before(BuildSystems::Lights));
+    r.run().unwrap();
+    let effects = r.world().resource::<Effects>();
+    assert_eq!(effects.punctual_lights, 1, "the user's point light must be the only light");
+    assert!(!effects.default_light, "no default sun once the user added a light");
+    assert!(r.world().resource::<BuildNotes>().0.is_empty());
+    let img = r.world().resource::<DevelopedImage>();
+    assert!(
+        img.linear.iter().any(|c| c.max_element() > 0.0),
+        "the user light must light the scene"
+    );
+}
+
+#[derive(Resource, Default)]
+struct Seen(usize);
+
+/// A Develop post-process that inverts nothing but records and scales the image.
+fn halve_image(mut image: ResMut<DevelopedImage>, mut seen: ResMut<Seen>) {
+    seen.0 = image.linear.len();
+    for p in &mut image.linear {
+        *p *= 0.5;
+    }
+}
+
+#[test]
+fn develop_system_post_processes_the_film() {
+    let settings = RenderSettings { width: 10, height: 6, spp: 2, ..Default::default() };
+    let mut r = Renderer::new(settings);
+    r.world_mut().insert_resource(CameraOverride(camera()));
+    r.world_mut().init_resource::<Seen>();
+    r.set_scene(small_scene());
+    r.add_systems(
+        Stage::Develop,
+        halve_image.after(DevelopSystems::Resolve).in_set(DevelopSystems::PostProcess),
+    );
+    r.run().unwrap();
+    assert_eq!(r.world().resource::<Seen>().0, 60, "post-process must see every pixel");
+    let film = r.world().resource::<FilmBuffer>().0.to_linear_srgb();
+    let img = r.world().resource::<DevelopedImage>();
+    for (a, b) in film.iter().zip(&img.linear) {
+        assert!(
+            (*a * 0.5 - *b).abs().max_element() <= 1e-6 * a.max_element().max(1.0),
+            "{a} vs {b}"
+        );
+    }
+}
+
+#[test]
+fn build_stage_packs_every_triangle() {
+    let mut r = Renderer::new(RenderSettings { width: 4, height: 4, spp: 1, ..Default::default() });
+    let s = small_scene();
+    let n = s.triangle_count();
+    r.set_scene(s);
+    r.prepare().unwrap();
+    assert_eq!(r.world().resource::<Geometry>().0.triangle_count(), n);
+}
+
+fn render_with_threads(threads: usize) -> Vec<Vec3> {
+    let settings =
+        RenderSettings { width: 23, height: 17, spp: 6, threads, seed: 7, ..Default::default() };
+    let mut r = Renderer::new(settings);
+    r.world_mut().insert_resource(CameraOverride(camera()));
+    r.set_scene(small_scene());
+    r.add_systems(Stage::Build, add_user_light.before(BuildSystems::Lights));
+    r.run().unwrap();
+    r.world().resource::<DevelopedImage>().linear.clone()
+}
+
+#[test]
+fn image_is_bit_identical_across_thread_counts() {
+    let one = render_with_threads(1);
+    let two = render_with_threads(2);
+    let three = render_with_threads(3);
+    assert!(one.iter().any(|c| c.max_element() > 0.0), "image must not be black");
+    for (i, ((a, b), c)) in one.iter().zip(&two).zip(&three).enumerate() {
+        assert_eq!(
+            a.to_array().map(f32::to_bits),
+            b.to_array().map(f32::to_bits),
+            "pixel {i}: 1 vs 2 threads"
+        );
+        assert_eq!(
+            a.to_array().map(f32::to_bits),
+            c.to_array().map(f32::to_bits),
+            "pixel {i}: 1 vs 3 threads"
+        );
+    }
+}
+
+#[test]
+fn different_seeds_give_different_noise() {
+    let settings =
+        |seed| RenderSettings { width: 8, height: 8, spp: 2, seed, ..Default::default() };
+    let run = |seed| {
+        let mut r = Renderer::new(settings(seed));
+        r.world_mut().insert_resource(CameraOverride(camera()));
+        r.set_scene(small_scene());
+        r.run().unwrap();
+        r.world().resource::<DevelopedImage>().linear.clone()
+    };
+    assert_ne!(run(1), run(2), "the seed must change the sample sequences");
+}

@@ -1,0 +1,113 @@
+//! End-to-end physics tests: scenes with known answers, rendered through the whole
+//! pipeline (Load → Build → Render → Develop).
+
+mod common;
+
+use brume::app::{Background, CameraOverride, DevelopedImage, RenderSettings, Renderer};
+use brume::camera::Camera;
+use brume::material::NITS_TO_RADIANCE;
+use brume::scene::{Light, LightKind};
+use common::scenes::*;
+use glam::Vec3;
+
+fn render(
+    scene: brume::scene::LoadedScene,
+    settings: RenderSettings,
+    camera: Camera,
+    bg: Option<Vec3>,
+) -> DevelopedImage {
+    let mut r = Renderer::new(settings);
+    r.world_mut().insert_resource(CameraOverride(camera));
+    if let Some(b) = bg {
+        r.world_mut().insert_resource(Background(b));
+    }
+    r.set_scene(scene);
+    let stats = r.run().expect("render");
+    assert_eq!(stats.bad_samples, 0, "the film rejected samples");
+    r.world().resource::<DevelopedImage>().clone()
+}
+
+/// White furnace: an albedo-1 Lambertian sphere inside a uniform unit environment must
+/// look exactly like the environment (film luminance 1). The sphere is convex, so one
+/// bounce suffices, but any energy loss or gain in NEE, BSDF sampling or their MIS
+/// weights shows up here.
+#[test]
+fn furnace_white_lambertian_sphere_returns_one() {
+    let scene = scene(vec![flat_sphere(1.0, 24, 48, 0)], vec![lambert([1.0, 1.0, 1.0])]);
+    // Narrow view from 4 m: the sphere fills the whole image.
+    let camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 0.2);
+    let settings =
+        RenderSettings { width: 24, height: 24, spp: 96, max_depth: 8, ..Default::default() };
+    let img = render(scene, settings, camera, Some(Vec3::ONE));
+    let (mean, se) = mean_and_se(&luminances(&img.linear));
+    // The brief's tolerance is ±0.5 %; the estimate's own standard error must be well
+    // below that for the test to mean anything.
+    assert!(se < 0.0015, "standard error {se} too large to test a 0.5 % tolerance");
+    assert!((mean - 1.0).abs() < 0.005, "furnace mean {mean} (se {se}) should be 1 ± 0.5 %");
+}
+
+/// A grey furnace scales linearly: albedo 0.5 on a convex object gives 0.5 (one bounce).
+#[test]
+fn furnace_grey_sphere_returns_its_albedo() {
+    let scene = scene(vec![flat_sphere(1.0, 24, 48, 0)], vec![lambert([0.5, 0.5, 0.5])]);
+    let camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 0.2);
+    let settings =
+        RenderSettings { width: 16, height: 16, spp: 96, max_depth: 8, ..Default::default() };
+    let img = render(scene, settings, camera, Some(Vec3::ONE));
+    let (mean, se) = mean_and_se(&luminances(&img.linear));
+    // Upsampled grey 0.5 is a flat spectrum within the table's accuracy; 1 % covers it and
+    // the noise (se is checked to be several times smaller).
+    assert!(se < 0.002, "standard error {se}");
+    assert!((mean - 0.5).abs() < 0.01, "grey furnace mean {mean} (se {se}) should be 0.5");
+}
+
+/// A Lambertian plane of albedo ρ under a directional light of illuminance E (lux) at
+/// incidence θ has luminance ρ E cos θ / π; in film units divide by 683 ∫ȳ.
+#[test]
+fn lambertian_plane_under_directional_light_matches_e_rho_over_pi() {
+    let rho = 0.5f32;
+    let e_lux = 50_000.0f32;
+    let elevation = 40f32.to_radians();
+    let mut scene = scene(vec![ground_quad(50.0, 0)], vec![lambert([rho; 3])]);
+    let to_light = Vec3::new(elevation.cos(), elevation.sin(), 0.0);
+    scene.lights.push(Light {
+        name: "sun".into(),
+        kind: LightKind::Directional { illuminance: e_lux },
+        color: [1.0; 3],
+        position: Vec3::ZERO,
+        direction: -to_light,
+        range: None,
+    });
+    let camera = Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 0.3);
+    let settings =
+        RenderSettings { width: 16, height: 16, spp: 32, max_depth: 2, ..Default::default() };
+    let img = render(scene, settings, camera, None);
+    let expected = (rho * e_lux * elevation.sin() / std::f32::consts::PI * NITS_TO_RADIANCE) as f64;
+    let (mean, se) = mean_and_se(&luminances(&img.linear));
+    // Only the wavelength sampling is random here (the light sample is deterministic), so
+    // the noise is tiny; 0.5 % covers the RGB→spectrum round trip of grey 0.5.
+    assert!(se / expected < 0.001, "relative standard error {}", se / expected);
+    assert!(
+        ((mean - expected) / expected).abs() < 0.005,
+        "plane luminance {mean} vs E ρ cosθ / π = {expected}"
+    );
+}
+
+/// Depth 1 sees only emitters: a lit plane with no emitter renders black.
+#[test]
+fn max_depth_one_shows_only_emitters() {
+    let mut scene = scene(vec![ground_quad(50.0, 0)], vec![lambert([0.8; 3])]);
+    scene.lights.push(Light {
+        name: "sun".into(),
+        kind: LightKind::Directional { illuminance: 1e5 },
+        color: [1.0; 3],
+        position: Vec3::ZERO,
+        direction: -Vec3::Y,
+        range: None,
+    });
+    let camera = Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 0.3);
+    let settings =
+        RenderSettings { width: 8, height: 8, spp: 4, max_depth: 1, ..Default::default() };
+    let img = render(scene, settings, camera, None);
+    assert!(img.linear.iter().all(|c| *c == Vec3::ZERO), "depth 1 must not light the plane");
+}
