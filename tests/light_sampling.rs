@@ -144,7 +144,7 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
     let v = [Vec3::new(-1.0, 2.0, -1.0), Vec3::new(2.0, 2.5, -0.5), Vec3::new(0.0, 2.2, 1.5)];
     // Wound so the normal faces down, towards the shading point at the origin.
     let geometry = SceneGeometry::build(&[Placement {
-        mesh: triangle([v[0], v[2], v[1]], 0),
+        mesh: triangle([v[0], v[1], v[2]], 0),
         transform: Mat4::IDENTITY,
     }]);
     let materials = MaterialTable::new(vec![emissive(50.0)], vec![], EmissiveUnits::Nits);
@@ -171,8 +171,10 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
         );
         assert!(!ls.delta);
     }
-    // Uniform in area: project the sampled points to barycentric-like (u, v) on a plane and
-    // test against a constant density.
+    // Uniform in area: express each sampled point as p = v0 + a e1 + b e2 and map (a, b) to
+    // (s, t) = (a + b, a / (a + b)). Uniform area density on the triangle becomes the smooth
+    // density 2 s on the unit square (no discontinuity for the harness's cell quadrature to
+    // smear, as the triangle's diagonal edge would).
     let tri = geometry.triangle_positions(0);
     let e1 = tri[1] - tri[0];
     let e2 = tri[2] - tri[0];
@@ -191,9 +193,12 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
             let det = d11 * d22 - d12 * d12;
             let a = (d22 * p1 - d12 * p2) / det;
             let b = (d11 * p2 - d12 * p1) / det;
-            Some(Vec2::new(a, b))
+            let s = a + b;
+            Some(Vec2::new(s, if s > 0.0 { a / s } else { 0.0 }))
         },
-        |q: Vec2| if q.x >= 0.0 && q.y >= 0.0 && q.x + q.y <= 1.0 { 2.0 } else { 0.0 },
+        |q: Vec2| {
+            if (0.0..=1.0).contains(&q.x) && (0.0..=1.0).contains(&q.y) { 2.0 * q.x } else { 0.0 }
+        },
     )
     .assert_ok();
 }

@@ -40,6 +40,7 @@ fn furnace_white_lambertian_sphere_returns_one() {
         RenderSettings { width: 24, height: 24, spp: 96, max_depth: 8, ..Default::default() };
     let img = render(scene, settings, camera, Some(Vec3::ONE));
     let (mean, se) = mean_and_se(&luminances(&img.linear));
+    eprintln!("white furnace: mean {mean:.6}, standard error {se:.2e}");
     // The brief's tolerance is ±0.5 %; the estimate's own standard error must be well
     // below that for the test to mean anything.
     assert!(se < 0.0015, "standard error {se} too large to test a 0.5 % tolerance");
@@ -55,6 +56,7 @@ fn furnace_grey_sphere_returns_its_albedo() {
         RenderSettings { width: 16, height: 16, spp: 96, max_depth: 8, ..Default::default() };
     let img = render(scene, settings, camera, Some(Vec3::ONE));
     let (mean, se) = mean_and_se(&luminances(&img.linear));
+    eprintln!("grey furnace: mean {mean:.6}, standard error {se:.2e}");
     // Upsampled grey 0.5 is a flat spectrum within the table's accuracy; 1 % covers it and
     // the noise (se is checked to be several times smaller).
     assert!(se < 0.002, "standard error {se}");
@@ -84,6 +86,7 @@ fn lambertian_plane_under_directional_light_matches_e_rho_over_pi() {
     let img = render(scene, settings, camera, None);
     let expected = (rho * e_lux * elevation.sin() / std::f32::consts::PI * NITS_TO_RADIANCE) as f64;
     let (mean, se) = mean_and_se(&luminances(&img.linear));
+    eprintln!("plane: mean {mean:.6e}, expected {expected:.6e}, standard error {se:.2e}");
     // Only the wavelength sampling is random here (the light sample is deterministic), so
     // the noise is tiny; 0.5 % covers the RGB→spectrum round trip of grey 0.5.
     assert!(se / expected < 0.001, "relative standard error {}", se / expected);

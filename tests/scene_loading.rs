@@ -316,8 +316,8 @@ fn good_obj_with_map_kd() {
     let t = t.unwrap_or_else(|| panic!("map_Kd loaded: {:?}", s.info.warnings));
     assert_eq!((t.width, t.height), (4, 4), "texture size");
     // Texel (0,0) of the checker is white: sRGB 255 → linear 1 exactly.
-    assert_eq!(t.texels[0], glam::Vec4::ONE, "white texel");
-    assert_eq!(t.texels[1].x, 0.0, "black texel");
+    assert_eq!(t.texels.get(0), glam::Vec4::ONE, "white texel");
+    assert_eq!(t.texels.get(1).x, 0.0, "black texel");
     // OBJ v up → flipped: vertex 1 (vt 0 0) gets uv (0, 1).
     assert_eq!(mesh.uvs.len(), mesh.positions.len(), "one uv per vertex");
     assert!(
