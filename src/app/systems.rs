@@ -122,7 +122,7 @@ pub fn build_lights(
     let mut punctual: Vec<Light> = lights.iter().map(|l| l.0.clone()).collect();
     let bg = background.map(|b| b.0);
     let mut set = LightSet::build(&punctual, &geometry.0, &materials.0, bg);
-    if set.is_empty() {
+    if needs_default_light(&set, &geometry.0, &materials.0) {
         // A sun from above and behind the camera (and a little to its right).
         let cam = &camera.0;
         let back = -cam.forward();
@@ -142,6 +142,25 @@ pub fn build_lights(
         set = LightSet::build(&punctual, &geometry.0, &materials.0, bg);
     }
     commands.insert_resource(Lights(set));
+}
+
+/// The default sun is added when nothing lights the scene: no punctual light, no
+/// background, and no emitter with an untextured emission. Emission maps (screens, LEDs,
+/// the DamagedHelmet's visor) decorate an asset; they are not meant to light it, so a scene
+/// whose only emitters are textured still gets the sun. A scene lit by plain emissive
+/// surfaces (a Cornell box's ceiling lamp) does not.
+fn needs_default_light(
+    set: &LightSet,
+    geometry: &SceneGeometry,
+    materials: &MaterialTable,
+) -> bool {
+    set.lights().iter().all(|l| match *l {
+        crate::lights::Light::Triangle { tri } => {
+            let m = materials.get(geometry.triangles[tri as usize].material);
+            m.emissive_texture.is_some()
+        }
+        _ => false,
+    })
 }
 
 /// Build: record the effects and allocate the film.

@@ -60,8 +60,9 @@ impl Camera {
         }
     }
 
-    /// Frame an axis-aligned box (min, max): look at its centre from the front-right and
-    /// above (+Z is "front" for glTF assets), far enough that its bounding sphere fits.
+    /// Frame an axis-aligned box (min, max): look at its centre from the front (+Z is
+    /// "front" for glTF assets, as in the Khronos samples and Blender's exporter), a little
+    /// to the right and above, far enough that its bounding sphere fits.
     pub fn frame_bounds(lo: Vec3, hi: Vec3, aspect: f32) -> Self {
         let yfov = 40f32.to_radians();
         if !(lo.is_finite() && hi.is_finite()) || lo.cmpgt(hi).any() {
@@ -74,7 +75,7 @@ impl Camera {
         // The narrower of the two fields of view must contain the sphere.
         let half = (0.5 * yfov).min((aspect * (0.5 * yfov).tan()).atan());
         let dist = radius / half.sin() * 1.05;
-        let dir = Vec3::new(0.55, 0.45, 1.0).normalize();
+        let dir = Vec3::new(0.15, 0.2, 1.0).normalize();
         let mut c = Self::look_at(centre + dir * dist, centre, Vec3::Y, yfov);
         c.source = "automatic (framing the scene bounds)".into();
         c
