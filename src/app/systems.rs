@@ -43,7 +43,8 @@ pub fn load_scene(world: &mut World) {
 
 /// Spawn the entities of a loaded scene.
 pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
-    let LoadedScene { meshes, materials, textures, lights, cameras, info } = scene;
+    let LoadedScene { meshes, materials, textures, lights, cameras, media: _, info } = scene;
+    // Media are not rendered yet: the media issue adds them (info reports them).
     for m in meshes {
         world.spawn((Mesh(m.mesh), Transform(m.transform), Name::new(m.node_name)));
     }
