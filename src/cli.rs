@@ -42,12 +42,21 @@ pub struct RenderArgs {
     /// Longest path depth (1 = emitters only, 2 = direct light, ...).
     #[arg(long = "max-depth")]
     pub max_depth: Option<u32>,
+    /// Most volume scattering events between two surface events (the seed paper's N):
+    /// 0 = attenuation only, 1 = single scattering; default unbounded.
+    #[arg(long = "max-volume-events")]
+    pub max_volume_events: Option<u32>,
     /// Tone map for the PNG: clamp, reinhard (or reinhard:WHITE), aces, khronos-neutral.
     #[arg(long = "tone-map")]
     pub tone_map: Option<String>,
     /// Exposure in EV (stops) for the PNG; default: automatic.
     #[arg(long, allow_hyphen_values = true)]
     pub exposure: Option<f32>,
+    /// Add fog to the scene: comma-separated key=value pairs, e.g. `visibility=300m`,
+    /// `sigma_s=0.02,sigma_a=0.002,g=0.7`, `visibility=2km,height=50m`, `droplet=10um`,
+    /// `min=-10:-1:-10,max=10:5:10` (see the README). May be given more than once.
+    #[arg(long = "fog")]
+    pub fog: Vec<String>,
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub quiet: bool,
@@ -117,6 +126,9 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
         if let Some(ev) = r.exposure {
             s.exposure = Exposure::Manual(ev);
         }
+        if let Some(n) = r.max_volume_events {
+            s.max_volume_events = n;
+        }
     }
     if let Some(a) = a {
         if let Some(v) = a.width {
@@ -149,6 +161,9 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
         }
         if let Some(v) = a.seed {
             s.seed = v;
+        }
+        if let Some(v) = a.max_volume_events {
+            s.max_volume_events = v;
         }
         if let Some(v) = a.threads {
             s.threads = v;
@@ -185,7 +200,11 @@ fn renderer_for(p: Prepared, settings: RenderSettings) -> Renderer {
 
 /// `brume render`.
 pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
-    let prepared = load(&a.scene)?;
+    let mut prepared = load(&a.scene)?;
+    for spec in &a.fog {
+        let m = scene::parse_fog_spec(spec).map_err(brume::Error::Settings)?;
+        prepared.loaded.media.push(m);
+    }
     let mut settings = settings_for(&prepared, Some(&a))?;
     let output = a.output.clone().unwrap_or_else(|| crate::default_output(&a.scene));
     if output.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
@@ -315,6 +334,10 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
             Projection::Orthographic { xmag, ymag } => format!("orthographic, {xmag} x {ymag} m"),
         };
         println!("  - {}: {what}", c.name);
+    }
+    println!("media: {}", l.media.len());
+    for m in &l.media {
+        println!("  - {}: {:?}, {:?}, {:?}", m.name, m.density, m.coefficients, m.phase);
     }
     let list = |v: &Vec<String>| if v.is_empty() { "none".to_string() } else { v.join(", ") };
     println!("extensions used (supported): {}", list(&i.extensions_supported));

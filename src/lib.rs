@@ -49,6 +49,7 @@ pub mod integrator;
 pub mod lights;
 pub mod material;
 pub mod math;
+pub mod media;
 pub mod sampling;
 pub mod scene;
 pub mod spectral;
@@ -65,4 +66,7 @@ pub enum Error {
     /// Invalid settings.
     #[error("{0}")]
     Settings(String),
+    /// A participating medium could not be built.
+    #[error("{0}")]
+    Media(String),
 }

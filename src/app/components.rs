@@ -12,7 +12,10 @@ use crate::camera::Camera;
 use crate::film::Film;
 use crate::lights::LightSet;
 use crate::material::MaterialTable;
-use crate::scene::{CameraDesc, Light, LoadedScene, Material, MeshData, SceneInfo, Texture};
+use crate::media::MediaSet;
+use crate::scene::{
+    CameraDesc, Light, LoadedScene, Material, MediumDesc, MeshData, SceneInfo, Texture,
+};
 
 /// A triangle mesh (local space, shared between instances).
 #[derive(Component, Clone, Debug)]
@@ -47,6 +50,14 @@ pub struct SceneMaterials {
     /// Textures.
     pub textures: Vec<Texture>,
 }
+
+/// Participating media as described by the scene (before Build).
+#[derive(Resource, Debug, Default, Clone)]
+pub struct SceneMedia(pub Vec<MediumDesc>);
+
+/// Participating media, ready for tracking (built in Build; empty when the scene has none).
+#[derive(Resource, Debug, Default)]
+pub struct Media(pub MediaSet);
 
 /// What the loaders reported.
 #[derive(Resource, Debug, Default, Clone)]
@@ -92,6 +103,8 @@ pub struct RenderProgress {
     pub next_pass_samples: u32,
     /// Rays traced so far.
     pub rays: u64,
+    /// Tracking walks that reached the step cap (treated as absorbed).
+    pub capped_walks: u64,
 }
 
 /// The developed image (Develop stage output).

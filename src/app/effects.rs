@@ -5,6 +5,17 @@ use std::fmt;
 
 use bevy_ecs::prelude::*;
 
+/// One participating medium of the render.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MediumEffect {
+    /// Name.
+    pub name: String,
+    /// Kind (homogeneous, height fog, voxel grid).
+    pub kind: &'static str,
+    /// Estimators used for it.
+    pub estimator: &'static str,
+}
+
 /// The effects a render simulates.
 #[derive(Resource, Debug, Default, Clone, PartialEq, Eq)]
 pub struct Effects {
@@ -28,6 +39,12 @@ pub struct Effects {
     pub unlit: bool,
     /// The default sun was added because the scene had no light.
     pub default_light: bool,
+    /// Participating media (empty: the surface-only integrator runs).
+    pub media: Vec<MediumEffect>,
+    /// Some medium coefficient depends on wavelength (spectral MIS matters).
+    pub chromatic_media: bool,
+    /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded).
+    pub volume_budget: u32,
 }
 
 impl fmt::Display for Effects {
@@ -63,10 +80,29 @@ impl fmt::Display for Effects {
         if self.default_light {
             on.push("default sun (scene has no light)".into());
         }
+        for m in &self.media {
+            on.push(format!("medium '{}' ({}: {})", m.name, m.kind, m.estimator));
+        }
+        if !self.media.is_empty() {
+            if self.chromatic_media {
+                on.push("chromatic media (hero-wavelength spectral MIS)".into());
+            }
+            match self.volume_budget {
+                u32::MAX => on.push("volume scattering: unbounded".into()),
+                0 => on.push("volume scattering: off (attenuation only, N = 0)".into()),
+                n => {
+                    on.push(format!("volume scattering: at most {n} events between surface events"))
+                }
+            }
+        }
         if on.is_empty() {
             on.push("nothing (empty scene)".into());
         }
         write!(f, "{}", on.join(", "))?;
-        write!(f, "; not simulated: participating media, sky")
+        if self.media.is_empty() {
+            write!(f, "; not simulated: participating media (none in the scene), sky")
+        } else {
+            write!(f, "; not simulated: sky")
+        }
     }
 }

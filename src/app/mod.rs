@@ -18,7 +18,7 @@ use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
 use bevy_ecs::system::ScheduleSystem;
 
 pub use components::*;
-pub use effects::Effects;
+pub use effects::{Effects, MediumEffect};
 pub use schedule::{
     Build, BuildSystems, Develop, DevelopSystems, Load, Output, Render, RenderSystems, Stage,
 };
@@ -86,6 +86,7 @@ impl Renderer {
         );
         schedules.add_systems(Load, systems::load_scene);
         schedules.add_systems(Build, systems::build_geometry.in_set(BuildSystems::Geometry));
+        schedules.add_systems(Build, systems::build_media_system.in_set(BuildSystems::Geometry));
         schedules.add_systems(Build, systems::choose_camera.in_set(BuildSystems::Camera));
         schedules.add_systems(Build, systems::build_lights.in_set(BuildSystems::Lights));
         schedules.add_systems(Build, systems::finish_build.in_set(BuildSystems::Finish));

@@ -27,6 +27,9 @@ pub struct RenderSettings {
     pub spp: u32,
     /// Longest path depth, ≥ 1 (1 = emitters only, 2 = direct light, ...).
     pub max_depth: u32,
+    /// Most volume scattering events between two surface events (the seed paper's N):
+    /// 0 = attenuation only, 1 = single scattering, `u32::MAX` = unbounded (default).
+    pub max_volume_events: u32,
     /// Seed of the per-pixel random sequences.
     pub seed: u64,
     /// Worker threads (0 = all cores).
@@ -50,6 +53,7 @@ impl Default for RenderSettings {
             height: DEFAULT_HEIGHT,
             spp: DEFAULT_SPP,
             max_depth: DEFAULT_MAX_DEPTH,
+            max_volume_events: u32::MAX,
             seed: 0,
             threads: 0,
             tone_map: ToneMap::Aces,

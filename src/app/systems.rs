@@ -6,7 +6,7 @@ use bevy_ecs::prelude::*;
 use glam::Vec3;
 
 use super::components::*;
-use super::effects::Effects;
+use super::effects::{Effects, MediumEffect};
 use super::settings::RenderSettings;
 use crate::Error;
 use crate::accel::{Placement, SceneGeometry};
@@ -43,8 +43,8 @@ pub fn load_scene(world: &mut World) {
 
 /// Spawn the entities of a loaded scene.
 pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
-    let LoadedScene { meshes, materials, textures, lights, cameras, media: _, info } = scene;
-    // Media are not rendered yet: the media issue adds them (info reports them).
+    let LoadedScene { meshes, materials, textures, lights, cameras, media, info } = scene;
+    world.insert_resource(SceneMedia(media));
     for m in meshes {
         world.spawn((Mesh(m.mesh), Transform(m.transform), Name::new(m.node_name)));
     }
@@ -79,6 +79,18 @@ pub fn build_geometry(
         None => (Vec::new(), Vec::new()),
     };
     commands.insert_resource(Materials(MaterialTable::new(mats, texs, settings.emissive_units)));
+}
+
+/// Build: turn the scene's medium descriptions into trackable media.
+pub fn build_media_system(mut commands: Commands, media: Option<Res<SceneMedia>>) {
+    let descs = media.map(|m| m.0.clone()).unwrap_or_default();
+    match crate::media::build_media(&descs, std::path::Path::new(".")) {
+        Ok(set) => commands.insert_resource(Media(set)),
+        Err(e) => {
+            commands.insert_resource(Media::default());
+            commands.insert_resource(PipelineError(Error::Media(e)));
+        }
+    }
 }
 
 /// Build: choose the camera: an explicit override, else the first camera of the scene,
@@ -174,6 +186,7 @@ pub fn finish_build(
     background: Option<Res<Background>>,
     notes: Res<BuildNotes>,
     settings: Res<RenderSettings>,
+    media: Res<Media>,
 ) {
     let g = &geometry.0;
     let mut used = vec![false; materials.0.materials.len()];
@@ -202,6 +215,18 @@ pub fn finish_build(
         unlit: used_mats().any(|m| m.unlit),
         default_light: punctual.iter().next().is_none()
             && notes.0.iter().any(|n| n.contains("default sun")),
+        media: media
+            .0
+            .media()
+            .iter()
+            .map(|m| MediumEffect {
+                name: m.name.clone(),
+                kind: m.kind_name(),
+                estimator: m.estimator(),
+            })
+            .collect(),
+        chromatic_media: media.0.is_chromatic(),
+        volume_budget: settings.max_volume_events,
     };
     commands.insert_resource(effects);
     commands.insert_resource(FilmBuffer(Film::new(settings.width, settings.height)));
@@ -215,6 +240,7 @@ pub fn trace_pass(
     geometry: Res<Geometry>,
     materials: Res<Materials>,
     lights: Res<Lights>,
+    media: Res<Media>,
     camera: Res<ActiveCamera>,
     settings: Res<RenderSettings>,
     pool: Option<Res<WorkerPool>>,
@@ -224,16 +250,25 @@ pub fn trace_pass(
     if count == 0 {
         return;
     }
-    let view = SceneView { geometry: &geometry.0, materials: &materials.0, lights: &lights.0 };
-    let path = PathSettings { max_depth: settings.max_depth };
+    let view = SceneView {
+        geometry: &geometry.0,
+        materials: &materials.0,
+        lights: &lights.0,
+        media: &media.0,
+    };
+    let path = PathSettings {
+        max_depth: settings.max_depth,
+        max_volume_events: settings.max_volume_events,
+    };
     let first = progress.samples_done;
     let film = &mut film.0;
     let mut run = || render_pass(film, &view, &camera.0, &path, settings.seed, first, count);
-    let rays = match pool {
+    let stats = match pool {
         Some(p) => p.0.install(run),
         None => run(),
     };
-    progress.rays += rays;
+    progress.rays += stats.rays;
+    progress.capped_walks += stats.capped_walks;
     progress.samples_done += count;
     progress.passes += 1;
 }

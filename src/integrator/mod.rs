@@ -1,7 +1,8 @@
-//! Light transport: the spectral path tracer and the progressive passes that drive it.
+//! Light transport: the spectral path tracer (surfaces and media) and the progressive
+//! passes that drive it.
 
 mod pass;
 mod path;
 
 pub use pass::render_pass;
-pub use path::{PathSettings, PathStats, RR_START_DEPTH, SceneView, li, li_from};
+pub use path::{PathSettings, PathStats, RR_START_DEPTH, SceneView, li};

@@ -13,8 +13,9 @@ use crate::film::Film;
 use crate::sampling::Sampler;
 use crate::spectral::{SampledWavelengths, spectrum_to_xyz};
 
-/// Render samples `first .. first + count` of every pixel into `film`; returns the rays
-/// traced.
+/// Render samples `first .. first + count` of every pixel into `film`; returns the
+/// counters. The integrator is instantiated for what the scene holds: without media, the
+/// surface-only path tracer (no medium code in the loop) runs.
 pub fn render_pass(
     film: &mut Film,
     scene: &SceneView<'_>,
@@ -23,7 +24,23 @@ pub fn render_pass(
     seed: u64,
     first: u32,
     count: u32,
-) -> u64 {
+) -> PathStats {
+    if scene.media.is_empty() {
+        render_pass_with::<false>(film, scene, camera, settings, seed, first, count)
+    } else {
+        render_pass_with::<true>(film, scene, camera, settings, seed, first, count)
+    }
+}
+
+fn render_pass_with<const MEDIA: bool>(
+    film: &mut Film,
+    scene: &SceneView<'_>,
+    camera: &Camera,
+    settings: &PathSettings,
+    seed: u64,
+    first: u32,
+    count: u32,
+) -> PathStats {
     let (w, h) = (film.width(), film.height());
     film.pixels_mut()
         .par_chunks_mut(w as usize)
@@ -37,12 +54,15 @@ pub fn render_pass(
                     let lambda = SampledWavelengths::sample_visible(sampler.next_1d());
                     let film_pos = Vec2::new(x as f32, y as f32) + jitter;
                     let ray = camera.generate_ray(film_pos, w, h);
-                    let l = li(scene, ray, &lambda, &mut sampler, settings, &mut stats);
+                    let l = li::<MEDIA>(scene, ray, &lambda, &mut sampler, settings, &mut stats);
                     px.add_sample(spectrum_to_xyz(l, &lambda));
                 }
             }
             let _ = h;
-            stats.rays
+            stats
         })
-        .sum()
+        .reduce(PathStats::default, |a, b| PathStats {
+            rays: a.rays + b.rays,
+            capped_walks: a.capped_walks + b.capped_walks,
+        })
 }

@@ -1,27 +1,37 @@
-//! Unidirectional spectral path tracing with next-event estimation and multiple
-//! importance sampling (Veach 1997 ch. 9; PBR 4e §13.4 "PathIntegrator").
+//! Unidirectional spectral path tracing through surfaces and participating media, with
+//! next-event estimation and multiple importance sampling.
 //!
-//! One call traces one camera path carrying [`N_WAVELENGTHS`](crate::spectral::N_WAVELENGTHS)
-//! wavelengths. Surface scattering is wavelength-independent in its sampling, so all
-//! wavelengths share one path pdf and no spectral MIS is needed here; participating
-//! media (chromatic σ) will add hero-wavelength MIS.
+//! This is the null-scattering formulation of Miller, Georgiev & Jarosz 2019 ("A
+//! Null-Scattering Path Integral Formulation of Light Transport") as pbrt-v4's
+//! `VolPathIntegrator` organises it (PBR 4e §14.2.3): free flights are sampled by delta
+//! tracking with the hero wavelength, and two rescaled path pdfs are carried per
+//! wavelength — `r_u` (the path as sampled) and `r_l` (the same path had its last vertex
+//! come from light sampling). Dividing by their average is one-sample MIS over wavelengths
+//! and strategies (balance heuristic), so chromatic media starve no wavelength and NEE and
+//! BSDF/phase sampling combine without bias.
 //!
-//! Depth convention (the same as Mitsuba 3's `max_depth`): a path of depth 1 sees emitters
-//! directly, depth 2 adds direct lighting, and so on. Russian roulette starts at depth
-//! [`RR_START_DEPTH`].
+//! `MEDIA` is a compile-time switch: the surface-only instantiation contains no medium code
+//! at all (the pass picks it when the scene has no medium).
+//!
+//! Depth convention (Mitsuba 3's `max_depth`): a path of depth 1 sees emitters directly,
+//! depth 2 adds direct lighting; volume and surface scattering vertices both count.
+//! The seed paper's budget `max_volume_events` (N) bounds the volume scattering events
+//! between two surface events: N = 0 renders attenuation only, N = 1 single scattering.
 
 use glam::Vec3;
 
 use crate::accel::SceneGeometry;
+use crate::bsdf::Bsdf;
 use crate::geometry::{Ray, spawn_ray, spawn_ray_between, spawn_ray_to};
 use crate::lights::{LightSet, ShadowTarget};
 use crate::material::{MaterialTable, SurfaceResponse};
-use crate::math::power_heuristic;
-use crate::sampling::Sampler;
+use crate::math::Frame;
+use crate::media::{MediaSet, PathMedia, PhaseFunction};
+use crate::sampling::{Pcg32, Sampler};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
-/// Path depth from which Russian roulette may end paths (Mitsuba's `rr_depth` default).
-pub const RR_START_DEPTH: u32 = 5;
+/// Path depth from which Russian roulette may end paths.
+pub const RR_START_DEPTH: u32 = 2;
 
 /// Most alpha pass-throughs followed along one path segment before giving up (keeps
 /// stacks of transparent quads from looping without bound).
@@ -36,6 +46,8 @@ pub struct SceneView<'a> {
     pub materials: &'a MaterialTable,
     /// Lights.
     pub lights: &'a LightSet,
+    /// Participating media (may be empty).
+    pub media: &'a MediaSet,
 }
 
 /// Path-tracer parameters.
@@ -43,6 +55,8 @@ pub struct SceneView<'a> {
 pub struct PathSettings {
     /// Longest path depth (≥ 1), Mitsuba convention.
     pub max_depth: u32,
+    /// Most volume scattering events between two surface events (`u32::MAX` = unbounded).
+    pub max_volume_events: u32,
 }
 
 /// Per-thread counters (no atomics in the hot loop).
@@ -50,10 +64,120 @@ pub struct PathSettings {
 pub struct PathStats {
     /// Rays traced (closest-hit and shadow).
     pub rays: u64,
+    /// Tracking walks that hit the step cap (counted, treated as absorbed).
+    pub capped_walks: u64,
 }
 
-/// Radiance arriving along `ray` at the wavelengths `lambda`.
-pub fn li(
+/// How the current vertex scatters, for next-event estimation.
+#[derive(Clone, Copy)]
+enum Scatter<'a> {
+    Surface { bsdf: &'a Bsdf, frame: &'a Frame, ng: Vec3, p_error: Vec3 },
+    Volume { phase: PhaseFunction },
+}
+
+impl Scatter<'_> {
+    /// (f · |cos| or phase value, pdf of sampling `wi` the scattering way).
+    #[inline]
+    fn eval(&self, wo: Vec3, wi: Vec3) -> (SampledSpectrum, f32) {
+        match *self {
+            Scatter::Surface { bsdf, frame, ng, .. } => {
+                // Light leaking through the geometric surface is rejected even if the
+                // shading normal accepts it.
+                if wi.dot(ng) * wo.dot(ng) <= 0.0 {
+                    return (SampledSpectrum::ZERO, 0.0);
+                }
+                let (wo_l, wi_l) = (frame.to_local(wo), frame.to_local(wi));
+                (bsdf.eval(wo_l, wi_l) * wi_l.z.abs(), bsdf.pdf(wo_l, wi_l))
+            }
+            Scatter::Volume { phase } => {
+                let p = phase.eval(wo, wi);
+                (SampledSpectrum::splat(p), phase.pdf(wo, wi))
+            }
+        }
+    }
+}
+
+/// A shadow ray's unit direction and length (m) from its parametric form.
+#[inline]
+fn metric(ray: &Ray) -> (Vec3, f32) {
+    let len = ray.d.length();
+    let d = ray.d / len;
+    (d, if ray.t_max.is_finite() { ray.t_max * len } else { f32::INFINITY })
+}
+
+/// Next-event estimation from a scattering vertex at `p`: the light's contribution with
+/// its MIS weight, not yet multiplied by the path throughput.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn sample_direct<const MEDIA: bool>(
+    scene: &SceneView<'_>,
+    media: Option<&PathMedia<'_>>,
+    rng: &mut Pcg32,
+    p: Vec3,
+    wo: Vec3,
+    scatter: Scatter<'_>,
+    r_p: SampledSpectrum,
+    lambda: &SampledWavelengths,
+    sampler: &mut Sampler,
+    stats: &mut PathStats,
+) -> SampledSpectrum {
+    let u_light = sampler.next_1d();
+    let u_light2 = sampler.next_2d();
+    let Some(ls) =
+        scene.lights.sample(p, u_light, u_light2, lambda, scene.geometry, scene.materials)
+    else {
+        return SampledSpectrum::ZERO;
+    };
+    let (f_hat, scatter_pdf) = scatter.eval(wo, ls.wi);
+    if f_hat.is_black() || ls.li.is_black() {
+        return SampledSpectrum::ZERO;
+    }
+    let shadow = match (scatter, ls.target) {
+        (Scatter::Surface { ng, p_error, .. }, ShadowTarget::Infinite) => {
+            let mut r = spawn_ray(p, p_error, ng, ls.wi);
+            r.t_max = f32::INFINITY;
+            r
+        }
+        (Scatter::Surface { ng, p_error, .. }, ShadowTarget::Point(q)) => {
+            spawn_ray_to(p, p_error, ng, q)
+        }
+        (Scatter::Surface { ng, p_error, .. }, ShadowTarget::Surface { p: q, p_error: qe, n }) => {
+            spawn_ray_between(p, p_error, ng, q, qe, n)
+        }
+        (Scatter::Volume { .. }, ShadowTarget::Infinite) => Ray::new(p, ls.wi),
+        (Scatter::Volume { .. }, ShadowTarget::Point(q)) => spawn_ray_to(p, Vec3::ZERO, ls.wi, q),
+        (Scatter::Volume { .. }, ShadowTarget::Surface { p: q, p_error: qe, n }) => {
+            spawn_ray_between(p, Vec3::ZERO, ls.wi, q, qe, n)
+        }
+    };
+    stats.rays += 1;
+    if !scene.geometry.unoccluded(&shadow) {
+        return SampledSpectrum::ZERO;
+    }
+    let mut r_l = r_p * ls.pdf;
+    let mut r_u = r_p * scatter_pdf;
+    let mut tr = SampledSpectrum::ONE;
+    if MEDIA {
+        if let Some(pm) = media {
+            let (d, len) = metric(&shadow);
+            let t = pm.transmittance(shadow.o, d, len, rng);
+            tr = t.tr;
+            r_l *= t.r_l;
+            r_u *= t.r_u;
+            if tr.is_black() {
+                return SampledSpectrum::ZERO;
+            }
+        }
+    }
+    let denom = if ls.delta { r_l.average() } else { (r_l + r_u).average() };
+    if !(denom > 0.0) {
+        return SampledSpectrum::ZERO;
+    }
+    f_hat * tr * ls.li / denom
+}
+
+/// Radiance arriving along `ray` (unit direction) at the wavelengths `lambda`.
+pub fn li<const MEDIA: bool>(
     scene: &SceneView<'_>,
     mut ray: Ray,
     lambda: &SampledWavelengths,
@@ -63,30 +187,133 @@ pub fn li(
 ) -> SampledSpectrum {
     let mut l = SampledSpectrum::ZERO;
     let mut beta = SampledSpectrum::ONE;
+    let mut r_u = SampledSpectrum::ONE;
+    let mut r_l = SampledSpectrum::ONE;
     // The camera ray is treated like a specular bounce: emitters it sees get full weight.
     let mut specular = true;
-    let mut prev_bsdf_pdf = 0.0f32;
     let mut prev_p = ray.o;
     let mut depth = 0u32;
+    let mut volume_events = 0u32;
     let mut pass_through = 0u32;
     let max_depth = settings.max_depth.max(1);
+    let media =
+        if MEDIA && !scene.media.is_empty() { Some(scene.media.for_path(lambda)) } else { None };
+    // Tracking decisions use their own stream, seeded from the sample's sequence.
+    let mut rng = if MEDIA {
+        Pcg32::new(u64::from((sampler.next_1d() * 4_294_967_296.0) as u32), 0x6d65_6469_61)
+    } else {
+        Pcg32::new(0, 0)
+    };
 
     loop {
         stats.rays += 1;
-        let Some(hit) = scene.geometry.intersect(&ray) else {
+        let hit = scene.geometry.intersect(&ray);
+
+        if MEDIA {
+            if let Some(pm) = media.as_ref() {
+                let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
+                let mut scattered = false;
+                let mut terminated = false;
+                let wo = -ray.d;
+                let end = pm.sample_t_maj(
+                    ray.o,
+                    ray.d,
+                    t_hit,
+                    &mut rng,
+                    |p, mp, sigma_maj, t_maj, rng| {
+                        let p_absorb = mp.sigma_a[0] / sigma_maj[0];
+                        let p_scatter = mp.sigma_s[0] / sigma_maj[0];
+                        let u = rng.next_f32();
+                        if u < p_absorb {
+                            terminated = true;
+                            return false;
+                        }
+                        if u < p_absorb + p_scatter {
+                            // Real scattering: a new path vertex.
+                            depth += 1;
+                            volume_events += 1;
+                            if depth >= max_depth || volume_events > settings.max_volume_events {
+                                terminated = true;
+                                return false;
+                            }
+                            let pdf = t_maj[0] * mp.sigma_s[0];
+                            beta *= t_maj * mp.sigma_s / pdf;
+                            r_u *= t_maj * mp.sigma_s / pdf;
+                            if !beta.is_black() && !r_u.is_black() {
+                                let phase = mp.choose_phase(rng.next_f32());
+                                l += beta
+                                    * sample_direct::<MEDIA>(
+                                        scene,
+                                        Some(pm),
+                                        rng,
+                                        p,
+                                        wo,
+                                        Scatter::Volume { phase },
+                                        r_u,
+                                        lambda,
+                                        sampler,
+                                        stats,
+                                    );
+                                match phase.sample(wo, sampler.next_2d()) {
+                                    Some(ps) if ps.pdf > 0.0 => {
+                                        beta *= ps.p / ps.pdf;
+                                        r_l = r_u / ps.pdf;
+                                        prev_p = p;
+                                        specular = false;
+                                        scattered = true;
+                                        ray = Ray::new(p, ps.wi);
+                                    }
+                                    _ => terminated = true,
+                                }
+                            }
+                            return false;
+                        }
+                        // Null collision.
+                        let sigma_n = (sigma_maj - mp.sigma_a - mp.sigma_s).map(|v| v.max(0.0));
+                        let pdf = t_maj[0] * sigma_n[0];
+                        if pdf > 0.0 {
+                            beta *= t_maj * sigma_n / pdf;
+                            r_u *= t_maj * sigma_n / pdf;
+                            r_l *= t_maj * sigma_maj / pdf;
+                        } else {
+                            beta = SampledSpectrum::ZERO;
+                        }
+                        !beta.is_black() && !r_u.is_black()
+                    },
+                );
+                if end.capped {
+                    stats.capped_walks += 1;
+                }
+                if terminated || beta.is_black() || r_u.is_black() || !beta.is_finite() {
+                    return l;
+                }
+                if scattered {
+                    continue;
+                }
+                let norm = end.t_maj[0];
+                if !(norm > 0.0) {
+                    return l;
+                }
+                beta *= end.t_maj / norm;
+                r_u *= end.t_maj / norm;
+                r_l *= end.t_maj / norm;
+            }
+        }
+
+        let Some(hit) = hit else {
             if scene.lights.has_environment() {
                 let le = scene.lights.environment_radiance(ray.d, lambda);
-                let w = if specular {
-                    1.0
+                if specular {
+                    l += beta * le / r_u.average();
                 } else {
-                    power_heuristic(prev_bsdf_pdf, scene.lights.environment_pdf(ray.d))
-                };
-                l += beta * le * w;
+                    let rl = r_l * scene.lights.environment_pdf(ray.d);
+                    l += beta * le / (r_u + rl).average();
+                }
             }
             break;
         };
         let sg = scene.geometry.surface(&hit);
-        let wo = -ray.d.normalize();
+        let wo = -ray.d;
         let sp = match scene.materials.shade(&sg, wo, lambda, sampler.next_1d()) {
             SurfaceResponse::PassThrough => {
                 pass_through += 1;
@@ -97,63 +324,45 @@ pub fn li(
                 continue;
             }
             SurfaceResponse::Unlit(le) => {
-                l += beta * le;
+                l += beta * le / r_u.average();
                 break;
             }
             SurfaceResponse::Scatter(sp) => sp,
         };
         pass_through = 0;
-        depth += 1;
 
         if !sp.emission.is_black() {
-            let w = if specular {
-                1.0
+            if specular {
+                l += beta * sp.emission / r_u.average();
             } else {
-                power_heuristic(prev_bsdf_pdf, scene.lights.triangle_pdf(hit.triangle, prev_p, &sg))
-            };
-            l += beta * sp.emission * w;
+                let rl = r_l * scene.lights.triangle_pdf(hit.triangle, prev_p, &sg);
+                l += beta * sp.emission / (r_u + rl).average();
+            }
         }
+        depth += 1;
+        volume_events = 0;
         if depth >= max_depth {
             break;
         }
 
-        let wo_local = sp.frame.to_local(wo);
-        // Next-event estimation.
-        let u_light = sampler.next_1d();
-        let u_light2 = sampler.next_2d();
-        if let Some(ls) =
-            scene.lights.sample(sg.p, u_light, u_light2, lambda, scene.geometry, scene.materials)
-        {
-            let wi_local = sp.frame.to_local(ls.wi);
-            let f = sp.bsdf.eval(wo_local, wi_local) * wi_local.z.abs();
-            // Light leaking through the geometric surface is rejected even if the shading
-            // normal accepts it.
-            let same_side = ls.wi.dot(sg.ng) * wo.dot(sg.ng) > 0.0;
-            if same_side && !f.is_black() && !ls.li.is_black() {
-                let shadow = match ls.target {
-                    ShadowTarget::Infinite => {
-                        let mut r = spawn_ray(sg.p, sg.p_error, sg.ng, ls.wi);
-                        r.t_max = f32::INFINITY;
-                        r
-                    }
-                    ShadowTarget::Point(q) => spawn_ray_to(sg.p, sg.p_error, sg.ng, q),
-                    ShadowTarget::Surface { p, p_error, n } => {
-                        spawn_ray_between(sg.p, sg.p_error, sg.ng, p, p_error, n)
-                    }
-                };
-                stats.rays += 1;
-                if scene.geometry.unoccluded(&shadow) {
-                    let w = if ls.delta {
-                        1.0
-                    } else {
-                        power_heuristic(ls.pdf, sp.bsdf.pdf(wo_local, wi_local))
-                    };
-                    l += beta * f * ls.li * (w / ls.pdf);
-                }
-            }
-        }
+        let scatter =
+            Scatter::Surface { bsdf: &sp.bsdf, frame: &sp.frame, ng: sg.ng, p_error: sg.p_error };
+        l += beta
+            * sample_direct::<MEDIA>(
+                scene,
+                media.as_ref(),
+                &mut rng,
+                sg.p,
+                wo,
+                scatter,
+                r_u,
+                lambda,
+                sampler,
+                stats,
+            );
 
         // BSDF sampling.
+        let wo_local = sp.frame.to_local(wo);
         let u_lobe = sampler.next_1d();
         let u_dir = sampler.next_2d();
         let Some(bs) = sp.bsdf.sample(wo_local, u_lobe, u_dir) else { break };
@@ -162,41 +371,28 @@ pub fn li(
         }
         let wi = sp.frame.from_local(bs.wi);
         if wi.dot(sg.ng) * wo.dot(sg.ng) <= 0.0 {
-            // The shading normal sent the path through the surface; end it (an opaque
-            // reflector cannot transmit).
+            // The shading normal sent the path through the surface; an opaque reflector
+            // cannot transmit.
             break;
         }
         beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        r_l = r_u / bs.pdf;
         if !beta.is_finite() {
             break;
         }
         specular = false;
-        prev_bsdf_pdf = bs.pdf;
         prev_p = sg.p;
         ray = spawn_ray(sg.p, sg.p_error, sg.ng, wi);
 
-        // Russian roulette (PBR 4e §14.5.4), on the throughput's largest component.
-        if depth >= RR_START_DEPTH {
-            let q = beta.max_component().min(0.95);
-            if sampler.next_1d() >= q {
+        // Russian roulette on the MIS-normalised throughput (PBR 4e §14.2.3).
+        let rr_beta = beta / r_u.average();
+        if depth >= RR_START_DEPTH && rr_beta.max_component() < 1.0 {
+            let q = (1.0 - rr_beta.max_component()).max(0.0);
+            if sampler.next_1d() < q {
                 break;
             }
-            beta /= q;
+            beta /= 1.0 - q;
         }
     }
     l
-}
-
-/// Direction helper for tests: radiance seen along `d` from `o`.
-#[doc(hidden)]
-pub fn li_from(
-    scene: &SceneView<'_>,
-    o: Vec3,
-    d: Vec3,
-    lambda: &SampledWavelengths,
-    sampler: &mut Sampler,
-    settings: &PathSettings,
-) -> SampledSpectrum {
-    let mut stats = PathStats::default();
-    li(scene, Ray::new(o, d.normalize()), lambda, sampler, settings, &mut stats)
 }

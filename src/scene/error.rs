@@ -151,7 +151,8 @@ pub enum SceneErrorKind {
         /// 1-based column.
         column: usize,
     },
-    /// A scene-file (or glTF camera/light) value that is out of range or of the wrong type.
+    /// A scene-file (or glTF camera/light/medium-extras) value that is out of range or of the
+    /// wrong type.
     #[error("invalid value for `{key}`: {message}")]
     InvalidValue {
         /// Dotted key path (e.g. `render.width`, `light[0].direction`).
@@ -159,8 +160,7 @@ pub enum SceneErrorKind {
         /// What is wrong, with line/column for scene files where known.
         message: String,
     },
-    /// A scene-file section that is reserved but not implemented yet (`[sky]`, `[sun]`,
-    /// `[[medium]]`).
+    /// A scene-file section that is reserved but not implemented yet (`[sky]`, `[sun]`).
     #[error("section [{section}] is not supported yet")]
     NotYetSupported {
         /// Section name.

@@ -24,8 +24,23 @@
 //! - EXT_mesh_gpu_instancing (float TRANSLATION/ROTATION/SCALE) expands into one
 //!   [`MeshInstance`] per instance, all sharing the mesh; quantized attributes are not
 //!   supported (warning, the node is placed once).
+//! - A mesh node whose `extras` have a `participating_medium` key (Blender Custom
+//!   Properties, see [`super::medium::medium_from_extras`] for the keys) becomes a
+//!   [`MediumDesc`] bounded by that mesh (all its primitives merged) and is *not* drawn;
+//!   a note goes to the warnings. Bad values are
+//!   [`super::SceneErrorKind::InvalidValue`] naming `nodes[i].extras.<key>` and the node.
+//!   Other extras keys on such a node are warned about.
+//! - KHR_materials_volume on a material with transmission > 0 and a finite
+//!   attenuationDistance adds an absorbing medium (σ_a = −ln(attenuationColor) /
+//!   attenuationDistance per RGB channel, σ_s = 0, isotropic) bounded by each mesh using it;
+//!   the mesh stays a drawn surface (the glass boundary). The interior only shows once the
+//!   integrator simulates transmission.
 
 use super::error::{SceneError, SceneErrorKind as K};
+use super::medium::{
+    medium_from_extras, merge_meshes, open_edge_count, stray_medium_keys, volume_absorption,
+    volume_medium,
+};
 use super::primitives::{flatten_with_face_normals, smooth_normals};
 use super::types::*;
 use glam::{Mat4, Vec2, Vec3, Vec4};
@@ -105,6 +120,8 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
         mesh_cache: HashMap::new(),
         default_material: None,
         texture_cache: HashMap::new(),
+        dir: dir.clone(),
+        medium_mesh_cache: HashMap::new(),
     };
     let images = ld.decode_images(&dir)?;
     ld.load_materials(&images);
@@ -286,6 +303,10 @@ struct Loader<'a> {
     /// Index of the appended glTF default material, once needed.
     default_material: Option<u32>,
     texture_cache: HashMap<TexKey, u32>,
+    /// Folder of the glTF file (relative medium grid files).
+    dir: PathBuf,
+    /// glTF mesh index → merged boundary mesh of a medium node.
+    medium_mesh_cache: HashMap<usize, Arc<MeshData>>,
 }
 
 impl<'a> Loader<'a> {
@@ -619,20 +640,43 @@ impl<'a> Loader<'a> {
         if let Some(mesh) = node.mesh() {
             let prims = self.mesh(&mesh)?;
             let extras = parse_extras(node.extras());
-            let transforms = match self.gpu_instances(&node)? {
+            let transforms: Vec<Mat4> = match self.gpu_instances(&node)? {
                 Some(locals) => locals.into_iter().map(|m| world * m).collect(),
                 None => vec![world],
             };
-            for t in transforms {
-                for m in &prims {
-                    self.scene.meshes.push(MeshInstance {
-                        mesh: Arc::clone(m),
-                        transform: t,
-                        node_name: node_name.clone(),
-                        extras: extras.clone(),
-                    });
+            let is_medium = match &extras {
+                Some(ex) => self.medium_node(&node, &node_name, &mesh, &prims, ex, &transforms)?,
+                None => false,
+            };
+            if !is_medium {
+                let volumes = self.volume_interiors(&prims);
+                for t in transforms {
+                    for m in &prims {
+                        self.scene.meshes.push(MeshInstance {
+                            mesh: Arc::clone(m),
+                            transform: t,
+                            node_name: node_name.clone(),
+                            extras: extras.clone(),
+                        });
+                    }
+                    for (m, sigma_a, name) in &volumes {
+                        self.scene.media.push(volume_medium(
+                            format!("{node_name}: {name} (KHR_materials_volume)"),
+                            *sigma_a,
+                            Arc::clone(m),
+                            t,
+                        ));
+                    }
                 }
             }
+        }
+        if node.mesh().is_none()
+            && parse_extras(node.extras()).is_some_and(|e| e.get("participating_medium").is_some())
+        {
+            self.scene.info.warnings.push(format!(
+                "node \"{node_name}\" has participating_medium in its extras but no mesh to \
+                 bound it; ignored"
+            ));
         }
         if let Some(cam) = node.camera() {
             let key = format!("cameras[{}]", cam.index());
@@ -678,6 +722,110 @@ impl<'a> Loader<'a> {
         }
         stack.pop();
         Ok(())
+    }
+
+    /// A mesh node with a `participating_medium` extras key: pushes one medium per placement
+    /// and returns `true` (the node is not drawn). `false` for an ordinary node (with a
+    /// warning when it has medium-like keys but no `participating_medium`).
+    fn medium_node(
+        &mut self,
+        node: &gltf::Node,
+        node_name: &str,
+        mesh: &gltf::Mesh,
+        prims: &[Arc<MeshData>],
+        extras: &serde_json::Value,
+        transforms: &[Mat4],
+    ) -> Result<bool, K> {
+        let key = |k: &str| format!("nodes[{}].extras.{k}", node.index());
+        let dir = self.dir.clone();
+        let found = medium_from_extras(extras, |f| dir.join(f)).map_err(|e| K::InvalidValue {
+            key: key(&e.key),
+            message: format!("node \"{node_name}\": {}", e.message),
+        })?;
+        let Some((parts, unknown)) = found else {
+            let stray = stray_medium_keys(extras);
+            if !stray.is_empty() {
+                self.scene.info.warnings.push(format!(
+                    "node \"{node_name}\": extras {} look like medium keys but there is no \
+                     participating_medium; drawn as a surface",
+                    stray.join(", ")
+                ));
+            }
+            return Ok(false);
+        };
+        let boundary = match self.medium_mesh_cache.get(&mesh.index()) {
+            Some(m) => Arc::clone(m),
+            None => {
+                let name = mesh.name().unwrap_or(node_name);
+                let m = merge_meshes(name, prims).ok_or_else(|| K::InvalidValue {
+                    key: format!("nodes[{}].mesh", node.index()),
+                    message: format!(
+                        "node \"{node_name}\" is a participating medium but its mesh has no \
+                         triangles to bound it"
+                    ),
+                })?;
+                let open = open_edge_count(&m);
+                if open > 0 {
+                    self.scene.info.warnings.push(format!(
+                        "node \"{node_name}\": medium boundary mesh is not closed ({open} open \
+                         edges); inside/outside may be wrong"
+                    ));
+                }
+                self.medium_mesh_cache.insert(mesh.index(), Arc::clone(&m));
+                m
+            }
+        };
+        if let DensityDesc::GridFile(f) = &parts.density
+            && !f.is_file()
+        {
+            return Err(K::InvalidValue {
+                key: key("grid_file"),
+                message: format!("node \"{node_name}\": grid file {} does not exist", f.display()),
+            });
+        }
+        for &t in transforms {
+            self.scene.media.push(parts.clone().into_desc(
+                node_name.to_string(),
+                BoundsDesc::Mesh { mesh: Arc::clone(&boundary), transform: t },
+            ));
+        }
+        let kind = extras.get("participating_medium").and_then(|v| v.as_str()).unwrap_or("?");
+        self.scene.info.warnings.push(format!(
+            "node \"{node_name}\" became a participating medium ({kind}, from its extras); \
+             its mesh is the medium boundary and is not drawn"
+        ));
+        if !unknown.is_empty() {
+            self.scene.info.warnings.push(format!(
+                "node \"{node_name}\": extras {} are not medium keys; ignored",
+                unknown.join(", ")
+            ));
+        }
+        Ok(true)
+    }
+
+    /// The primitives whose material has transmission > 0 and an absorbing
+    /// KHR_materials_volume: (mesh, σ_a RGB m⁻¹, material name). Fixes go to the warnings.
+    fn volume_interiors(
+        &mut self,
+        prims: &[Arc<MeshData>],
+    ) -> Vec<(Arc<MeshData>, [f32; 3], String)> {
+        let mut out = Vec::new();
+        for m in prims {
+            let Some(mat) = self.scene.materials.get(m.material as usize) else { continue };
+            let Some(volume) = mat.volume.filter(|_| mat.transmission > 0.0) else { continue };
+            let name = mat.name.clone();
+            let (sigma_a, notes) = volume_absorption(&volume);
+            for n in notes {
+                self.scene
+                    .info
+                    .warnings
+                    .push(format!("material \"{name}\": KHR_materials_volume {n}"));
+            }
+            if let Some(s) = sigma_a {
+                out.push((Arc::clone(m), s, name));
+            }
+        }
+        out
     }
 
     /// EXT_mesh_gpu_instancing: per-instance local transforms (T · R · S), if the node has

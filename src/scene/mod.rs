@@ -1,9 +1,11 @@
 //! Scene loading: files → plain data ([`LoadedScene`]).
 //!
 //! Owns the loaders for glTF 2.0 (`.gltf`, `.glb`), Wavefront OBJ/MTL (`.obj`) and TOML
-//! scene files, the built-in meshes (box, quad), the procedural wood texture, and texture
-//! decoding/sampling. It knows nothing about ECS, acceleration structures or rendering:
-//! `scene::spawn` (elsewhere) turns a [`LoadedScene`] into entities.
+//! scene files, the descriptions of participating media (scene-file `[[medium]]`, glTF node
+//! extras, KHR_materials_volume, the `--fog` spec; see [`medium`] and [`fog_spec`]), the
+//! built-in meshes (box, quad), the procedural wood texture, and texture decoding/sampling.
+//! It knows nothing about ECS, acceleration structures or rendering: `scene::spawn`
+//! (elsewhere) turns a [`LoadedScene`] into entities.
 //!
 //! Every loader returns `Result<_, SceneError>`; malformed input is an error naming the
 //! file, never a panic. Non-fatal problems go to `LoadedScene::info.warnings`.
@@ -14,7 +16,9 @@ pub use types::*;
 mod error;
 pub use error::{SceneError, SceneErrorKind};
 
+pub mod fog_spec;
 pub mod gltf;
+pub mod medium;
 pub mod obj;
 pub mod primitives;
 pub mod procedural;
@@ -22,6 +26,7 @@ pub mod scene_file;
 pub mod texture;
 
 pub use self::gltf::load_gltf;
+pub use fog_spec::parse_fog_spec;
 pub use obj::load_obj;
 pub use scene_file::{SceneFile, load_scene_file, parse_scene_file, transform_from};
 

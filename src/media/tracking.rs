@@ -1,0 +1,352 @@
+//! Null-scattering tracking through all media of a scene: free-flight sampling against the
+//! combined piecewise-constant majorant (delta tracking, PBR 4e §14.2.2 `SampleT_maj`) and
+//! transmittance for shadow rays (closed form for homogeneous and height media, ratio
+//! tracking for grids; Novák et al. 2014).
+//!
+//! Spectral: distances are sampled with the hero wavelength's majorant; the callers carry
+//! the null-scattering path pdfs (`r_u`, `r_l` of Miller, Georgiev & Jarosz 2019, as in
+//! pbrt-v4's VolPathIntegrator) so chromatic media starve no wavelength.
+
+use glam::Vec3;
+
+use super::medium::{Medium, SampledCoefficients, SegmentSource};
+use super::phase::PhaseFunction;
+use crate::sampling::Pcg32;
+use crate::spectral::{SampledSpectrum, SampledWavelengths};
+
+/// Most media a scene may hold (fixed-size per-path state; more is an error at Build).
+pub const MAX_MEDIA: usize = 8;
+
+/// Hard cap on tentative collisions per tracked segment (dense-medium hazard, references
+/// §7 item 4). Reaching it ends the walk as if absorbed and is counted by the caller.
+pub const MAX_TRACKING_STEPS: u32 = 1 << 16;
+
+/// All media of the scene.
+#[derive(Debug, Default)]
+pub struct MediaSet {
+    media: Vec<Medium>,
+}
+
+/// Per-path (fixed wavelengths) view of the media: coefficients sampled once.
+#[derive(Clone, Copy, Debug)]
+pub struct PathMedia<'a> {
+    set: &'a MediaSet,
+    coeffs: [SampledCoefficients; MAX_MEDIA],
+}
+
+/// Medium properties at a tentative collision, summed over the media present.
+#[derive(Clone, Copy, Debug)]
+pub struct MediumPoint {
+    /// Total absorption, m⁻¹.
+    pub sigma_a: SampledSpectrum,
+    /// Total scattering, m⁻¹.
+    pub sigma_s: SampledSpectrum,
+    n: usize,
+    /// Per present medium: hero-wavelength σ_s and phase, to choose the scatterer.
+    parts: [(f32, PhaseFunction); MAX_MEDIA],
+}
+
+impl MediumPoint {
+    /// Choose the phase function of a scattering event by each medium's share of σ_s at
+    /// the hero wavelength (one uniform number).
+    #[inline]
+    pub fn choose_phase(&self, u: f32) -> PhaseFunction {
+        let total: f32 = self.parts[..self.n].iter().map(|p| p.0).sum();
+        let mut x = u * total;
+        for &(s, ph) in &self.parts[..self.n] {
+            if x < s {
+                return ph;
+            }
+            x -= s;
+        }
+        self.parts[..self.n].last().map_or(PhaseFunction::Isotropic, |p| p.1)
+    }
+}
+
+/// Result of a free-flight walk.
+#[derive(Clone, Copy, Debug)]
+pub struct TrackEnd {
+    /// Majorant transmittance from the last collision to where the walk ended.
+    pub t_maj: SampledSpectrum,
+    /// True when the step cap was reached.
+    pub capped: bool,
+}
+
+/// Shadow-ray transmittance and the factors it multiplies into `r_u`, `r_l`.
+#[derive(Clone, Copy, Debug)]
+pub struct Transmittance {
+    /// Transmittance estimate per wavelength.
+    pub tr: SampledSpectrum,
+    /// Factor for the unidirectional path pdf ratio.
+    pub r_u: SampledSpectrum,
+    /// Factor for the light path pdf ratio.
+    pub r_l: SampledSpectrum,
+}
+
+impl MediaSet {
+    /// Wrap a list of media (at most [`MAX_MEDIA`]; extra ones are dropped — Build refuses
+    /// such scenes before this).
+    pub fn new(mut media: Vec<Medium>) -> Self {
+        media.truncate(MAX_MEDIA);
+        Self { media }
+    }
+
+    /// The media.
+    pub fn media(&self) -> &[Medium] {
+        &self.media
+    }
+
+    /// True when there is no medium.
+    pub fn is_empty(&self) -> bool {
+        self.media.is_empty()
+    }
+
+    /// True when any medium is a voxel grid.
+    pub fn has_grid(&self) -> bool {
+        self.media.iter().any(|m| !m.is_analytic())
+    }
+
+    /// True when some coefficient depends on wavelength.
+    pub fn is_chromatic(&self) -> bool {
+        self.media.iter().any(|m| !m.sigma_a.is_constant() || !m.sigma_s.is_constant())
+    }
+
+    /// Sample every medium's coefficients at the path's wavelengths.
+    pub fn for_path(&self, lambda: &SampledWavelengths) -> PathMedia<'_> {
+        let mut coeffs = [SampledCoefficients::default(); MAX_MEDIA];
+        for (c, m) in coeffs.iter_mut().zip(&self.media) {
+            *c = m.sample_coefficients(lambda);
+        }
+        PathMedia { set: self, coeffs }
+    }
+}
+
+/// Combined-majorant cursor over all media along one ray.
+struct Cursor<'a> {
+    sources: [SegmentSource<'a>; MAX_MEDIA],
+    /// Current segment (t0, t1, dmax) of each medium; t0 = ∞ when exhausted.
+    cur: [(f32, f32, f32); MAX_MEDIA],
+    n: usize,
+}
+
+const DONE: (f32, f32, f32) = (f32::INFINITY, f32::INFINITY, 0.0);
+
+impl<'a> Cursor<'a> {
+    fn new(pm: &PathMedia<'a>, o: Vec3, d: Vec3, t_end: f32, grids_only: bool) -> Self {
+        let n = pm.set.media.len();
+        let mut sources = [SegmentSource::Empty; MAX_MEDIA];
+        let mut cur = [DONE; MAX_MEDIA];
+        for i in 0..n {
+            let m = &pm.set.media[i];
+            if grids_only && m.is_analytic() {
+                continue;
+            }
+            let st = pm.coeffs[i].sigma_t().max_component();
+            sources[i] = m.segments(o, d, t_end, st);
+            cur[i] = sources[i].next_segment().unwrap_or(DONE);
+        }
+        Self { sources, cur, n }
+    }
+
+    /// Majorant on [t, next breakpoint) and that breakpoint.
+    #[inline]
+    fn piece(&mut self, pm: &PathMedia<'_>, t: f32) -> (SampledSpectrum, f32) {
+        let mut sigma = SampledSpectrum::ZERO;
+        let mut next = f32::INFINITY;
+        for i in 0..self.n {
+            while self.cur[i].1 <= t {
+                self.cur[i] = self.sources[i].next_segment().unwrap_or(DONE);
+            }
+            let (t0, t1, dmax) = self.cur[i];
+            if t0 <= t {
+                sigma += pm.coeffs[i].sigma_t() * dmax;
+                next = next.min(t1);
+            } else {
+                next = next.min(t0);
+            }
+        }
+        (sigma, next)
+    }
+}
+
+impl PathMedia<'_> {
+    /// Properties at world point `p` (tentative collision at ray parameter `t`).
+    #[inline]
+    fn point(&self, cursor: &Cursor<'_>, p: Vec3, t: f32) -> MediumPoint {
+        let mut mp = MediumPoint {
+            sigma_a: SampledSpectrum::ZERO,
+            sigma_s: SampledSpectrum::ZERO,
+            n: 0,
+            parts: [(0.0, PhaseFunction::Isotropic); MAX_MEDIA],
+        };
+        for i in 0..cursor.n {
+            let (t0, t1, _) = cursor.cur[i];
+            if !(t0 <= t && t < t1) {
+                continue;
+            }
+            let m = &self.set.media[i];
+            let rho = m.density_at(p);
+            if !(rho > 0.0) {
+                continue;
+            }
+            let c = &self.coeffs[i];
+            mp.sigma_a += c.sigma_a * rho;
+            let s = c.sigma_s * rho;
+            mp.sigma_s += s;
+            mp.parts[mp.n] = (s[0], m.phase);
+            mp.n += 1;
+        }
+        mp
+    }
+
+    /// Delta tracking along the ray `o + t d` (unit d) over `[0, t_end)`: calls
+    /// `on_collision(p, point, σ_maj, T_maj)` at every tentative collision, which returns
+    /// whether to go on. Returns the majorant transmittance from the last collision to the
+    /// end (all ones when the callback stopped the walk).
+    pub fn sample_t_maj(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        t_end: f32,
+        rng: &mut Pcg32,
+        mut on_collision: impl FnMut(
+            Vec3,
+            &MediumPoint,
+            SampledSpectrum,
+            SampledSpectrum,
+            &mut Pcg32,
+        ) -> bool,
+    ) -> TrackEnd {
+        let mut cursor = Cursor::new(self, o, d, t_end, false);
+        let mut t_maj = SampledSpectrum::ONE;
+        let mut t = 0.0f32;
+        let mut steps = 0u32;
+        loop {
+            if t >= t_end {
+                return TrackEnd { t_maj, capped: false };
+            }
+            let (sigma_maj, next) = cursor.piece(self, t);
+            let seg_end = next.min(t_end);
+            if sigma_maj[0] <= 0.0 {
+                if seg_end.is_infinite() {
+                    // No medium left ahead (σ_maj = 0 to infinity): avoid 0·∞.
+                    return TrackEnd { t_maj, capped: false };
+                }
+                t_maj *= (-(sigma_maj * (seg_end - t))).exp();
+                t = seg_end;
+                continue;
+            }
+            let u = rng.next_f32();
+            let ts = t - (1.0 - u).ln() / sigma_maj[0];
+            if ts >= seg_end {
+                if seg_end.is_infinite() {
+                    // Cannot happen for finite σ_maj (ts finite); guard regardless.
+                    return TrackEnd { t_maj: SampledSpectrum::ZERO, capped: false };
+                }
+                t_maj *= (-(sigma_maj * (seg_end - t))).exp();
+                t = seg_end;
+                continue;
+            }
+            t_maj *= (-(sigma_maj * (ts - t))).exp();
+            let p = o + d * ts;
+            let mp = self.point(&cursor, p, ts);
+            if !on_collision(p, &mp, sigma_maj, t_maj, rng) {
+                return TrackEnd { t_maj: SampledSpectrum::ONE, capped: false };
+            }
+            t_maj = SampledSpectrum::ONE;
+            t = ts;
+            steps += 1;
+            if steps >= MAX_TRACKING_STEPS {
+                return TrackEnd { t_maj: SampledSpectrum::ZERO, capped: true };
+            }
+        }
+    }
+
+    /// Transmittance along `o + t d` (unit d) over `[0, t_end)`: closed form for
+    /// homogeneous and height media, ratio tracking for grids.
+    pub fn transmittance(&self, o: Vec3, d: Vec3, t_end: f32, rng: &mut Pcg32) -> Transmittance {
+        let mut tau = SampledSpectrum::ZERO;
+        let mut any_grid = false;
+        for (i, m) in self.set.media.iter().enumerate() {
+            if !m.is_analytic() {
+                any_grid = true;
+                continue;
+            }
+            let iv = m.intervals(o, d, t_end);
+            let mut depth = 0.0f32;
+            for it in iv.as_slice() {
+                depth += m.density_integral(o, d, it.t0, it.t1).unwrap_or(0.0);
+            }
+            if depth > 0.0 {
+                tau += self.coeffs[i].sigma_t() * depth;
+            }
+        }
+        let mut tr = (-tau).exp().map(|v| if v.is_finite() { v } else { 0.0 });
+        let mut r_u = SampledSpectrum::ONE;
+        let mut r_l = SampledSpectrum::ONE;
+        if any_grid && !tr.is_black() {
+            // Ratio tracking over the grid media only (their majorants).
+            let mut cursor = Cursor::new(self, o, d, t_end, true);
+            let mut t = 0.0f32;
+            let mut steps = 0u32;
+            loop {
+                if t >= t_end {
+                    break;
+                }
+                let (sigma_maj, next) = cursor.piece(self, t);
+                let seg_end = next.min(t_end);
+                if sigma_maj[0] <= 0.0 {
+                    if seg_end.is_infinite() {
+                        break;
+                    }
+                    let tm = (-(sigma_maj * (seg_end - t))).exp();
+                    tr *= tm;
+                    t = seg_end;
+                    continue;
+                }
+                let u = rng.next_f32();
+                let ts = t - (1.0 - u).ln() / sigma_maj[0];
+                let (dt, end) = if ts >= seg_end { (seg_end - t, true) } else { (ts - t, false) };
+                let tm = (-(sigma_maj * dt)).exp();
+                if end {
+                    // Segment boundary: deterministic factor T_maj / T_maj[0] (pbrt-v4).
+                    let norm = tm[0];
+                    if norm > 0.0 {
+                        tr *= tm / norm;
+                        r_u *= tm / norm;
+                        r_l *= tm / norm;
+                    }
+                    if seg_end.is_infinite() {
+                        break;
+                    }
+                    t = seg_end;
+                    continue;
+                }
+                let p = o + d * ts;
+                let mp = self.point(&cursor, p, ts);
+                let sigma_n = (sigma_maj - mp.sigma_a - mp.sigma_s).map(|v| v.max(0.0));
+                let pdf = tm[0] * sigma_maj[0];
+                tr *= tm * sigma_n / pdf;
+                r_l *= tm * sigma_maj / pdf;
+                r_u *= tm * sigma_n / pdf;
+                t = ts;
+                steps += 1;
+                // Russian roulette once the estimate is small (PBR 4e §14.2.3).
+                let est = tr / (r_l + r_u).average().max(1e-30);
+                if est.max_component() < 0.05 {
+                    let q = 0.75;
+                    if rng.next_f32() < q {
+                        tr = SampledSpectrum::ZERO;
+                    } else {
+                        tr /= 1.0 - q;
+                    }
+                }
+                if tr.is_black() || steps >= MAX_TRACKING_STEPS {
+                    tr = SampledSpectrum::ZERO;
+                    break;
+                }
+            }
+        }
+        Transmittance { tr, r_u, r_l }
+    }
+}
