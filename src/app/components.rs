@@ -51,6 +51,15 @@ pub struct SceneMaterials {
     pub textures: Vec<Texture>,
 }
 
+/// Sky and sun as described by the scene (before Build).
+#[derive(Resource, Debug, Default, Clone)]
+pub struct SceneSky {
+    /// The sky.
+    pub sky: Option<SkyDesc>,
+    /// The sun.
+    pub sun: Option<SunDesc>,
+}
+
 /// Participating media as described by the scene (before Build).
 #[derive(Resource, Debug, Default, Clone)]
 pub struct SceneMedia(pub Vec<MediumDesc>);

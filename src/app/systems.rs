@@ -43,7 +43,8 @@ pub fn load_scene(world: &mut World) {
 
 /// Spawn the entities of a loaded scene.
 pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
-    let LoadedScene { meshes, materials, textures, lights, cameras, media, info } = scene;
+    let LoadedScene { meshes, materials, textures, lights, cameras, media, sky, sun, info } = scene;
+    world.insert_resource(SceneSky { sky, sun });
     world.insert_resource(SceneMedia(media));
     for m in meshes {
         world.spawn((Mesh(m.mesh), Transform(m.transform), Name::new(m.node_name)));
