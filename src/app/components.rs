@@ -14,7 +14,8 @@ use crate::lights::LightSet;
 use crate::material::MaterialTable;
 use crate::media::MediaSet;
 use crate::scene::{
-    CameraDesc, Light, LoadedScene, Material, MediumDesc, MeshData, SceneInfo, Texture,
+    CameraDesc, Light, LoadedScene, Material, MediumDesc, MeshData, SceneInfo, SkyDesc, SunDesc,
+    Texture,
 };
 
 /// A triangle mesh (local space, shared between instances).
