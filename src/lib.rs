@@ -52,6 +52,7 @@ pub mod math;
 pub mod media;
 pub mod sampling;
 pub mod scene;
+pub mod sky;
 pub mod spectral;
 
 /// Errors of the pipeline (the CLI prints them as one line and exits non-zero).

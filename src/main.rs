@@ -26,6 +26,8 @@ enum Command {
     Info(cli::InfoArgs),
     /// Summary statistics of an EXR image (mean, max, non-finite pixels).
     Stats(cli::StatsArgs),
+    /// Write a sky model as a lat-long EXR (an HDRI for Blender and other renderers).
+    Sky(cli::SkyArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
         Command::Render(a) => cli::render(a, std::io::stderr().is_terminal()),
         Command::Info(a) => cli::info(a),
         Command::Stats(a) => cli::stats(a),
+        Command::Sky(a) => cli::sky(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -109,6 +109,7 @@ fn light_selection_is_proportional_to_power_chi2() {
         &geometry,
         &materials,
         None,
+        None,
     );
     assert_eq!(lights.len(), 5);
     // Power of an isotropic point light: 4π I; of a one-sided Lambertian emitter: π L A.
@@ -148,7 +149,7 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
         transform: Mat4::IDENTITY,
     }]);
     let materials = MaterialTable::new(vec![emissive(50.0)], vec![], EmissiveUnits::Nits);
-    let lights = LightSet::build(&[], &geometry, &materials, None);
+    let lights = LightSet::build(&[], &geometry, &materials, None, None);
     let lambda = SampledWavelengths::sample_visible(0.5);
     let p_ref = Vec3::new(0.1, 0.0, 0.2);
     let mut rng = brume::sampling::Pcg32::new(3, 1);

@@ -114,3 +114,78 @@ fn max_depth_one_shows_only_emitters() {
     let img = render(scene, settings, camera, None);
     assert!(img.linear.iter().all(|c| *c == Vec3::ZERO), "depth 1 must not light the plane");
 }
+
+/// A white Lambertian plane under the Hošek–Wilkie sky and sun: its radiance is
+/// (1/π)·(E_sky + E_sun), with both irradiances integrated independently of the renderer
+/// (fine quadrature of the analytic model, and the sun's normal irradiance × cos θ_s).
+#[test]
+fn white_plane_under_sky_and_sun_matches_hemispherical_integral() {
+    use brume::scene::{SkyDesc, SkyModelDesc, SunDesc, SunPosition};
+    use brume::sky::{SkyModelKind, SkyParams};
+    use brume::spectral::{SampledWavelengths, luminance, spectrum_to_xyz, xyz_to_linear_srgb};
+    let elevation = 35.0f32;
+    let mut scene = scene(vec![ground_quad(1e4, 0)], vec![lambert([1.0; 3])]);
+    scene.sky = Some(SkyDesc {
+        model: SkyModelDesc::HosekWilkie,
+        turbidity: Some(3.0),
+        ground_albedo: Some(0.3),
+    });
+    scene.sun = Some(SunDesc {
+        position: SunPosition::Angles { elevation_deg: elevation, azimuth_deg: 40.0 },
+        angular_diameter_deg: None,
+        enabled: true,
+    });
+    let camera =
+        Camera::look_at(Vec3::new(0.0, 2.0, 0.0), Vec3::new(0.0, 0.0, -0.01), Vec3::Z, 0.3);
+    let settings =
+        RenderSettings { width: 16, height: 16, spp: 256, max_depth: 2, ..Default::default() };
+    let img = render(scene, settings, camera, None);
+    let (mean, se) = mean_and_se(&luminances(&img.linear));
+
+    // Independent reference from the analytic model.
+    let params = SkyParams {
+        model: SkyModelKind::HosekWilkie,
+        turbidity: 3.0,
+        ground_albedo: 0.3,
+        sun_elevation_deg: elevation,
+        sun_azimuth_deg: 40.0,
+        ..SkyParams::default()
+    };
+    let (model, sun) = params.build();
+    let lum = |f: &dyn Fn(&SampledWavelengths) -> brume::spectral::SampledSpectrum| {
+        let n = 64;
+        (0..n)
+            .map(|k| {
+                let l = SampledWavelengths::sample_visible((k as f32 + 0.5) / n as f32);
+                luminance(xyz_to_linear_srgb(spectrum_to_xyz(f(&l), &l))) as f64
+            })
+            .sum::<f64>()
+            / n as f64
+    };
+    let (nt, np) = (90usize, 180usize);
+    let mut e_sky = 0.0f64;
+    for i in 0..nt {
+        let theta = (i as f64 + 0.5) / nt as f64 * std::f64::consts::FRAC_PI_2;
+        let dw = (std::f64::consts::FRAC_PI_2 / nt as f64)
+            * (std::f64::consts::TAU / np as f64)
+            * theta.sin();
+        for j in 0..np {
+            let phi = (j as f64 + 0.5) / np as f64 * std::f64::consts::TAU;
+            let w = Vec3::new(
+                (theta.sin() * phi.cos()) as f32,
+                theta.cos() as f32,
+                (theta.sin() * phi.sin()) as f32,
+            );
+            e_sky += lum(&|l| model.radiance(w, l)) * theta.cos() * dw;
+        }
+    }
+    let e_sun = lum(&|l| sun.irradiance_normal(l)) * (elevation as f64).to_radians().sin();
+    let want = (e_sky + e_sun) / std::f64::consts::PI;
+    eprintln!(
+        "plane under sky: {mean:.6} ± {se:.2e}; reference {want:.6} (sky {e_sky:.4}, sun {e_sun:.4})"
+    );
+    // 1 % as the brief asks: it covers the sky table's reconstruction error (0.2 % rms at
+    // 256×128) and the noise, which must itself be small.
+    assert!(se / want < 0.002, "relative standard error {}", se / want);
+    assert!(((mean - want) / want).abs() < 0.01, "plane {mean} vs (E_sky + E_sun)/π = {want}");
+}

@@ -61,6 +61,14 @@ pub struct SceneSky {
     pub sun: Option<SunDesc>,
 }
 
+/// The sky light built in Build, waiting to be moved into the light sampler.
+#[derive(Resource, Debug, Default)]
+pub struct PendingSky(pub Option<crate::lights::SkyLight>);
+
+/// What sky the render uses, for `brume info` and the stats line.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct SkyInfo(pub Option<String>);
+
 /// Participating media as described by the scene (before Build).
 #[derive(Resource, Debug, Default, Clone)]
 pub struct SceneMedia(pub Vec<MediumDesc>);

@@ -45,6 +45,8 @@ pub struct Effects {
     pub chromatic_media: bool,
     /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded).
     pub volume_budget: u32,
+    /// The sky, described (None: no sky).
+    pub sky: Option<String>,
 }
 
 impl fmt::Display for Effects {
@@ -95,14 +97,23 @@ impl fmt::Display for Effects {
                 }
             }
         }
+        if let Some(sky) = &self.sky {
+            on.push(sky.clone());
+        }
         if on.is_empty() {
             on.push("nothing (empty scene)".into());
         }
         write!(f, "{}", on.join(", "))?;
+        let mut off = Vec::new();
         if self.media.is_empty() {
-            write!(f, "; not simulated: participating media (none in the scene), sky")
-        } else {
-            write!(f, "; not simulated: sky")
+            off.push("participating media (none in the scene)");
         }
+        if self.sky.is_none() {
+            off.push("sky (none in the scene)");
+        }
+        if !off.is_empty() {
+            write!(f, "; not simulated: {}", off.join(", "))?;
+        }
+        Ok(())
     }
 }

@@ -30,6 +30,11 @@ pub struct RenderSettings {
     /// Most volume scattering events between two surface events (the seed paper's N):
     /// 0 = attenuation only, 1 = single scattering, `u32::MAX` = unbounded (default).
     pub max_volume_events: u32,
+    /// Keep a glTF directional light as a separate lamp even when a sky with a sun is used
+    /// (by default the first directional light *is* the sun: it sets the sun's direction).
+    pub keep_sun_lamp: bool,
+    /// Sky table resolution (width × height cells over the sphere, lat-long).
+    pub sky_table: (u32, u32),
     /// Seed of the per-pixel random sequences.
     pub seed: u64,
     /// Worker threads (0 = all cores).
@@ -54,6 +59,8 @@ impl Default for RenderSettings {
             spp: DEFAULT_SPP,
             max_depth: DEFAULT_MAX_DEPTH,
             max_volume_events: u32::MAX,
+            keep_sun_lamp: false,
+            sky_table: (crate::sky::SkyTable::DEFAULT_WIDTH, crate::sky::SkyTable::DEFAULT_HEIGHT),
             seed: 0,
             threads: 0,
             tone_map: ToneMap::Aces,

@@ -94,6 +94,135 @@ pub fn build_media_system(mut commands: Commands, media: Option<Res<SceneMedia>>
     }
 }
 
+/// Build: the sky model, its table and its sun. The first glTF directional light (Blender's
+/// sun lamp) is the sun unless an explicit sun position is given: its direction drives the
+/// sky's sun and it is not kept as a second light (`keep_sun_lamp` keeps it).
+pub fn build_sky(
+    mut commands: Commands,
+    scene_sky: Option<Res<SceneSky>>,
+    lights: Query<(Entity, &PunctualLight)>,
+    settings: Res<RenderSettings>,
+    mut notes: ResMut<BuildNotes>,
+) {
+    use crate::scene::{SkyModelDesc, SunPosition};
+    use crate::sky::{PerezInput, SkyModelKind, SkyParams, SkyTable};
+    let Some(ss) = scene_sky else { return };
+    let (sky, sun) = (ss.sky.clone(), ss.sun.clone());
+    if sky.is_none() && sun.is_none() {
+        return;
+    }
+    let model = sky.as_ref().map_or(SkyModelDesc::HosekWilkie, |s| s.model.clone());
+    let kind = match model {
+        SkyModelDesc::None => return,
+        SkyModelDesc::Uniform(rgb) => {
+            commands.insert_resource(Background(Vec3::from(rgb)));
+            commands.insert_resource(SkyInfo(Some(format!("uniform sky {rgb:?} (film units)"))));
+            return;
+        }
+        SkyModelDesc::Preetham => SkyModelKind::Preetham,
+        SkyModelDesc::HosekWilkie => SkyModelKind::HosekWilkie,
+        SkyModelDesc::PerezClearness { epsilon, delta } => {
+            SkyModelKind::Perez(PerezInput::ClearnessBrightness { epsilon, delta })
+        }
+        SkyModelDesc::PerezIrradiance { direct_normal_w_m2, diffuse_horizontal_w_m2 } => {
+            SkyModelKind::Perez(PerezInput::Irradiance {
+                direct_normal_w_m2,
+                diffuse_horizontal_w_m2,
+            })
+        }
+    };
+    let mut params = SkyParams { model: kind, ..SkyParams::default() };
+    if let Some(s) = &sky {
+        if let Some(t) = s.turbidity {
+            params.turbidity = t;
+        }
+        if let Some(a) = s.ground_albedo {
+            params.ground_albedo = a;
+        }
+    }
+    if let Some(d) = sun.as_ref().and_then(|s| s.angular_diameter_deg) {
+        params.sun_angular_diameter_deg = d;
+    }
+    let lamp = lights
+        .iter()
+        .find(|(_, l)| matches!(l.0.kind, LightKind::Directional { .. }))
+        .map(|(e, l)| (e, l.0.clone()));
+    let mut source = "default position (elevation 20°, azimuth 0°)".to_string();
+    match sun.as_ref().map(|s| &s.position) {
+        Some(SunPosition::Angles { elevation_deg, azimuth_deg }) => {
+            params.sun_elevation_deg = *elevation_deg;
+            params.sun_azimuth_deg = *azimuth_deg;
+            source = format!("elevation {elevation_deg}°, azimuth {azimuth_deg}°");
+        }
+        Some(SunPosition::Direction(d)) => {
+            params = params.with_sun_direction(Vec3::from(*d));
+            source = format!("direction {d:?}");
+        }
+        Some(SunPosition::Geographic {
+            year,
+            month,
+            day,
+            hour_utc,
+            latitude_deg,
+            longitude_deg,
+        }) => {
+            let (e, a) = crate::sky::solar_position(
+                *year,
+                *month,
+                *day,
+                *hour_utc,
+                *latitude_deg,
+                *longitude_deg,
+            );
+            params.sun_elevation_deg = e as f32;
+            params.sun_azimuth_deg = a as f32;
+            source = format!(
+                "{year}-{month:02}-{day:02} {hour_utc:.2} h UTC at {latitude_deg}°, {longitude_deg}°: elevation {e:.2}°"
+            );
+        }
+        None => {
+            if let Some((_, l)) = &lamp {
+                params = params.with_sun_direction(-l.direction);
+                source = format!("from directional light '{}'", l.name);
+            }
+        }
+    }
+    if let Some((e, l)) = &lamp {
+        if !settings.keep_sun_lamp {
+            commands.entity(*e).despawn();
+            notes.0.push(format!(
+                "directional light '{}' is the sky's sun: not added as a second light (--keep-sun-lamp keeps it)",
+                l.name
+            ));
+        }
+    }
+    let (model, sun_disc) = params.build();
+    if model.clamped() {
+        notes.0.push(format!(
+            "sky parameters outside the {} model's valid range were clamped",
+            model.name()
+        ));
+    }
+    let (w, h) = settings.sky_table;
+    let table = SkyTable::new(&model, w, h);
+    let enabled = sun.as_ref().is_none_or(|s| s.enabled);
+    let with_sun = enabled && sun_disc.is_visible();
+    commands.insert_resource(SkyInfo(Some(format!(
+        "{} sky (turbidity {}, ground albedo {}), table {}×{}, sun {}{}",
+        model.name(),
+        params.turbidity,
+        params.ground_albedo,
+        table.width(),
+        table.height(),
+        source,
+        if with_sun { "" } else { " (no sun disc)" }
+    ))));
+    commands.insert_resource(PendingSky(Some(crate::lights::SkyLight {
+        table,
+        sun: with_sun.then_some(sun_disc),
+    })));
+}
+
 /// Build: choose the camera: an explicit override, else the first camera of the scene,
 /// else one that frames the geometry.
 pub fn choose_camera(
@@ -132,11 +261,14 @@ pub fn build_lights(
     background: Option<Res<Background>>,
     camera: Res<ActiveCamera>,
     mut notes: ResMut<BuildNotes>,
+    pending_sky: Option<ResMut<PendingSky>>,
 ) {
     let mut punctual: Vec<Light> = lights.iter().map(|l| l.0.clone()).collect();
     let bg = background.map(|b| b.0);
-    let mut set = LightSet::build(&punctual, &geometry.0, &materials.0, bg);
-    if needs_default_light(&set, &geometry.0, &materials.0) {
+    let sky = pending_sky.and_then(|mut p| p.0.take());
+    let has_sky = sky.is_some();
+    let mut set = LightSet::build(&punctual, &geometry.0, &materials.0, bg, sky);
+    if !has_sky && needs_default_light(&set, &geometry.0, &materials.0) {
         // A sun from above and behind the camera (and a little to its right).
         let cam = &camera.0;
         let back = -cam.forward();
@@ -153,7 +285,7 @@ pub fn build_lights(
         notes.0.push(format!(
             "no light in the scene: added the default sun ({DEFAULT_SUN_LUX} lux from above-behind the camera)"
         ));
-        set = LightSet::build(&punctual, &geometry.0, &materials.0, bg);
+        set = LightSet::build(&punctual, &geometry.0, &materials.0, bg, None);
     }
     commands.insert_resource(Lights(set));
 }
@@ -188,6 +320,7 @@ pub fn finish_build(
     notes: Res<BuildNotes>,
     settings: Res<RenderSettings>,
     media: Res<Media>,
+    sky_info: Option<Res<SkyInfo>>,
 ) {
     let g = &geometry.0;
     let mut used = vec![false; materials.0.materials.len()];
@@ -228,6 +361,7 @@ pub fn finish_build(
             .collect(),
         chromatic_media: media.0.is_chromatic(),
         volume_budget: settings.max_volume_events,
+        sky: sky_info.and_then(|s| s.0.clone()),
     };
     commands.insert_resource(effects);
     commands.insert_resource(FilmBuffer(Film::new(settings.width, settings.height)));

@@ -15,7 +15,21 @@ use crate::sampling::{
     Distribution1D, sample_uniform_sphere, sample_uniform_triangle, uniform_sphere_pdf,
 };
 use crate::scene::{Light as SceneLight, LightKind};
-use crate::spectral::{RgbIlluminantSpectrum, SampledSpectrum, SampledWavelengths};
+use crate::sky::{SkyTable, Sun};
+use crate::spectral::{
+    RgbIlluminantSpectrum, SampledSpectrum, SampledWavelengths, luminance, spectrum_to_xyz,
+    xyz_to_linear_srgb,
+};
+
+/// The sky as a light: its tabulated radiance (the seed's "stored sky data", sampled by
+/// luminance) and its sun disc.
+#[derive(Debug)]
+pub struct SkyLight {
+    /// Sky without the sun, tabulated over directions.
+    pub table: SkyTable,
+    /// The sun disc, if any (and above the horizon).
+    pub sun: Option<Sun>,
+}
 
 /// A light in the renderer's form.
 #[derive(Clone, Copy, Debug)]
@@ -57,6 +71,10 @@ pub enum Light {
         /// Spectral radiance.
         radiance: RgbIlluminantSpectrum,
     },
+    /// The sky dome (see [`SkyLight`]).
+    Sky,
+    /// The sun disc, a cone of directions (see [`SkyLight`]).
+    Sun,
 }
 
 /// Where a shadow ray for a light sample must go.
@@ -101,6 +119,21 @@ pub struct LightSet {
     /// Per triangle (BVH order): index of its light, or `u32::MAX`.
     triangle_light: Vec<u32>,
     environment: Option<u32>,
+    sky: Option<Box<SkyLight>>,
+    sky_index: Option<u32>,
+    sun_index: Option<u32>,
+}
+
+/// Film luminance of a spectrum-valued function, averaged over a fixed stratified set of
+/// wavelengths (for power estimates only: light selection needs no precision).
+fn luminance_of(f: impl Fn(&SampledWavelengths) -> SampledSpectrum) -> f32 {
+    const N: usize = 16;
+    let mut y = 0.0;
+    for k in 0..N {
+        let lambda = SampledWavelengths::sample_visible((k as f32 + 0.5) / N as f32);
+        y += luminance(xyz_to_linear_srgb(spectrum_to_xyz(f(&lambda), &lambda)));
+    }
+    (y / N as f32).max(0.0)
 }
 
 impl LightSet {
@@ -112,6 +145,7 @@ impl LightSet {
         geometry: &SceneGeometry,
         materials: &MaterialTable,
         background: Option<Vec3>,
+        sky: Option<SkyLight>,
     ) -> Self {
         let mut lights = Vec::new();
         let mut power = Vec::new();
@@ -195,8 +229,49 @@ impl LightSet {
                 );
             }
         }
+        let (mut sky_index, mut sun_index) = (None, None);
+        let sky = sky.map(|mut s| {
+            let area = std::f32::consts::PI * radius * radius;
+            // Sky power: horizontal irradiance (luminance) over the scene's cross-section,
+            // from a coarse quadrature of the table.
+            let (nt, np) = (32usize, 64usize);
+            let mut e = 0.0f32;
+            for i in 0..nt {
+                let theta = (i as f32 + 0.5) / nt as f32 * std::f32::consts::FRAC_PI_2;
+                let d_omega = (std::f32::consts::FRAC_PI_2 / nt as f32)
+                    * (std::f32::consts::TAU / np as f32)
+                    * theta.sin();
+                for j in 0..np {
+                    let phi = (j as f32 + 0.5) / np as f32 * std::f32::consts::TAU;
+                    let w =
+                        Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+                    e += s.table.luminance(w) * theta.cos() * d_omega;
+                }
+            }
+            if e > 0.0 && e.is_finite() {
+                sky_index = Some(lights.len() as u32);
+                lights.push(Light::Sky);
+                power.push(e * area);
+            }
+            if let Some(sun) = &s.sun {
+                let p = luminance_of(|l| sun.irradiance_normal(l)) * area;
+                if p > 0.0 && p.is_finite() {
+                    sun_index = Some(lights.len() as u32);
+                    lights.push(Light::Sun);
+                    power.push(p);
+                } else {
+                    s.sun = None;
+                }
+            }
+            Box::new(s)
+        });
         let select = if lights.is_empty() { None } else { Some(Distribution1D::new(&power)) };
-        Self { lights, select, triangle_light, environment }
+        Self { lights, select, triangle_light, environment, sky, sky_index, sun_index }
+    }
+
+    /// The sky light, if any.
+    pub fn sky(&self) -> Option<&SkyLight> {
+        self.sky.as_deref()
     }
 
     /// Number of lights.
@@ -224,29 +299,46 @@ impl LightSet {
         self.select.as_ref().map_or(0.0, |d| d.pmf(i))
     }
 
-    /// True when an environment (background) light exists.
+    /// True when light arrives from infinity (a background, the sky or the sun).
     pub fn has_environment(&self) -> bool {
-        self.environment.is_some()
+        self.environment.is_some() || self.sky.is_some()
     }
 
-    /// Radiance arriving from the environment along direction `-w` (i.e. seen when
-    /// looking along `w`).
+    /// Radiance arriving from infinity when looking along `w`: background + sky + sun disc.
     #[inline]
-    pub fn environment_radiance(&self, _w: Vec3, lambda: &SampledWavelengths) -> SampledSpectrum {
-        match self.environment.map(|i| self.lights[i as usize]) {
+    pub fn environment_radiance(&self, w: Vec3, lambda: &SampledWavelengths) -> SampledSpectrum {
+        let mut l = match self.environment.map(|i| self.lights[i as usize]) {
             Some(Light::Uniform { radiance }) => radiance.sample(lambda),
             _ => SampledSpectrum::ZERO,
+        };
+        if let Some(sky) = &self.sky {
+            if self.sky_index.is_some() {
+                l += sky.table.radiance(w, lambda);
+            }
+            if let (Some(sun), Some(_)) = (&sky.sun, self.sun_index) {
+                l += sun.radiance(w, lambda);
+            }
         }
+        l
     }
 
-    /// Solid-angle pdf with which [`LightSet::sample`] would pick direction `w` from the
-    /// environment (selection included).
+    /// Solid-angle pdf with which [`LightSet::sample`] would pick direction `w` from any
+    /// light at infinity (selection included; MIS of escaping rays).
     #[inline]
-    pub fn environment_pdf(&self, _w: Vec3) -> f32 {
-        match self.environment {
+    pub fn environment_pdf(&self, w: Vec3) -> f32 {
+        let mut pdf = match self.environment {
             Some(i) => self.selection_pmf(i as usize) * uniform_sphere_pdf(),
             None => 0.0,
+        };
+        if let Some(sky) = &self.sky {
+            if let Some(i) = self.sky_index {
+                pdf += self.selection_pmf(i as usize) * sky.table.pdf(w);
+            }
+            if let (Some(sun), Some(i)) = (&sky.sun, self.sun_index) {
+                pdf += self.selection_pmf(i as usize) * sun.pdf(w);
+            }
         }
+        pdf
     }
 
     /// Solid-angle pdf with which [`LightSet::sample`], called at `p_ref`, would produce
@@ -364,6 +456,34 @@ impl LightSet {
                     li: radiance.sample(lambda),
                     wi,
                     pdf: pmf * uniform_sphere_pdf(),
+                    delta: false,
+                    target: ShadowTarget::Infinite,
+                })
+            }
+            Light::Sky => {
+                let sky = self.sky.as_ref()?;
+                let (wi, pdf) = sky.table.sample(u);
+                if !(pdf > 0.0) {
+                    return None;
+                }
+                Some(LightSample {
+                    li: sky.table.radiance(wi, lambda),
+                    wi,
+                    pdf: pmf * pdf,
+                    delta: false,
+                    target: ShadowTarget::Infinite,
+                })
+            }
+            Light::Sun => {
+                let sun = self.sky.as_ref()?.sun.as_ref()?;
+                let s = sun.sample(u, lambda);
+                if !(s.pdf > 0.0) {
+                    return None;
+                }
+                Some(LightSample {
+                    li: s.radiance,
+                    wi: s.wi,
+                    pdf: pmf * s.pdf,
                     delta: false,
                     target: ShadowTarget::Infinite,
                 })
