@@ -57,6 +57,29 @@ pub struct RenderArgs {
     /// `min=-10:-1:-10,max=10:5:10` (see the README). May be given more than once.
     #[arg(long = "fog")]
     pub fog: Vec<String>,
+    /// Sky model: preetham, perez (perez:E,D or perez:direct_normal=W,diffuse_horizontal=W),
+    /// hosek-wilkie, uniform:R,G,B, none. Overrides the scene's sky.
+    #[arg(long)]
+    pub sky: Option<String>,
+    /// Sky turbidity (Preetham [1.7, 10], Hošek–Wilkie [1, 10]; needs --sky).
+    #[arg(long)]
+    pub turbidity: Option<f32>,
+    /// Ground albedo of the Hošek–Wilkie sky, [0, 1] (needs --sky).
+    #[arg(long, alias = "ground-albedo")]
+    pub albedo: Option<f32>,
+    /// Sun elevation above the horizon, degrees.
+    #[arg(long = "sun-elevation", allow_hyphen_values = true)]
+    pub sun_elevation: Option<f32>,
+    /// Sun azimuth, degrees from +X toward +Z (needs --sun-elevation).
+    #[arg(long = "sun-azimuth", allow_hyphen_values = true)]
+    pub sun_azimuth: Option<f32>,
+    /// Render the sky without its sun.
+    #[arg(long = "no-sun")]
+    pub no_sun: bool,
+    /// Keep a glTF directional light as a separate lamp even when the sky has a sun (by
+    /// default the first directional light is the sun and sets its direction).
+    #[arg(long = "keep-sun-lamp")]
+    pub keep_sun_lamp: bool,
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub quiet: bool,
@@ -205,6 +228,7 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
         let m = scene::parse_fog_spec(spec).map_err(brume::Error::Settings)?;
         prepared.loaded.media.push(m);
     }
+    apply_sky_flags(&mut prepared.loaded, &a)?;
     let mut settings = settings_for(&prepared, Some(&a))?;
     let output = a.output.clone().unwrap_or_else(|| crate::default_output(&a.scene));
     if output.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
@@ -215,6 +239,7 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     if let Some(e) = &a.exr {
         settings.exr = Some(e.clone());
     }
+    settings.keep_sun_lamp = a.keep_sun_lamp;
     let (w, h, spp) = (settings.width, settings.height, settings.spp);
     let mut r = renderer_for(prepared, settings);
     let start = Instant::now();
@@ -247,6 +272,33 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
             stats.rays as f64 / t / 1e6,
             stats.bad_samples
         );
+    }
+    Ok(())
+}
+
+/// `--sky`, `--turbidity`, `--albedo`, `--sun-*` override the scene's sky and sun.
+fn apply_sky_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), brume::Error> {
+    let bad = brume::Error::Settings;
+    if let Some(sky) =
+        scene::sky_from_flags(a.sky.as_deref(), a.turbidity, a.albedo).map_err(bad)?
+    {
+        loaded.sky = Some(sky);
+    }
+    if a.sun_elevation.is_some() || a.sun_azimuth.is_some() {
+        loaded.sun =
+            scene::sun_from_flags(a.sun_elevation, a.sun_azimuth, a.no_sun).map_err(bad)?;
+    } else if a.no_sun {
+        // Switch off the scene's sun, keeping its position for the sky model.
+        match &mut loaded.sun {
+            Some(s) => s.enabled = false,
+            None => {
+                loaded.sun = Some(scene::SunDesc {
+                    position: scene::SunPosition::Angles { elevation_deg: 20.0, azimuth_deg: 0.0 },
+                    angular_diameter_deg: None,
+                    enabled: false,
+                })
+            }
+        }
     }
     Ok(())
 }
@@ -512,5 +564,66 @@ pub fn sky(a: SkyArgs) -> Result<(), brume::Error> {
     let w = a.width & !1;
     let image = render_latlong(&model, if a.no_sun { None } else { Some(&sun) }, w);
     brume::film::write_exr(&a.output, w, w / 2, &image)?;
+    Ok(())
+}
+
+/// Arguments of `brume compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// Test image (linear EXR).
+    pub a: PathBuf,
+    /// Reference image (linear EXR) of the same size.
+    pub b: PathBuf,
+}
+
+/// Mean-luminance ratio and relative RMSE of luminance between two EXRs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comparison {
+    /// mean Y(a) / mean Y(b).
+    pub ratio: f64,
+    /// sqrt(mean((Y_a − Y_b)²)) / mean(Y_b), over all pixels.
+    pub rel_rmse: f64,
+    /// The same over the top half of the image.
+    pub rel_rmse_top: f64,
+    /// The same over the bottom half.
+    pub rel_rmse_bottom: f64,
+}
+
+/// Compare two images of equal size (same metrics as `../shared/peers/compare.py`).
+pub fn compare_images(w: u32, h: u32, a: &[Vec3], b: &[Vec3]) -> Comparison {
+    let lum = |p: &Vec3| brume::spectral::luminance(*p) as f64;
+    let rows = |r0: usize, r1: usize| {
+        let (s, e) = (r0 * w as usize, r1 * w as usize);
+        let mean_b = b[s..e].iter().map(lum).sum::<f64>() / (e - s).max(1) as f64;
+        let mse = a[s..e].iter().zip(&b[s..e]).map(|(x, y)| (lum(x) - lum(y)).powi(2)).sum::<f64>()
+            / (e - s).max(1) as f64;
+        mse.sqrt() / mean_b.max(1e-12)
+    };
+    let (ma, mb) = (a.iter().map(lum).sum::<f64>(), b.iter().map(lum).sum::<f64>());
+    let hh = h as usize / 2;
+    Comparison {
+        ratio: ma / mb.max(1e-30),
+        rel_rmse: rows(0, h as usize),
+        rel_rmse_top: rows(0, hh),
+        rel_rmse_bottom: rows(hh, h as usize),
+    }
+}
+
+/// `brume compare`.
+pub fn compare(a: CompareArgs) -> Result<(), brume::Error> {
+    let (wa, ha, pa) = brume::film::read_exr(&a.a)?;
+    let (wb, hb, pb) = brume::film::read_exr(&a.b)?;
+    if (wa, ha) != (wb, hb) {
+        return Err(brume::Error::Settings(format!(
+            "{} is {wa}x{ha} but {} is {wb}x{hb}",
+            a.a.display(),
+            a.b.display()
+        )));
+    }
+    let c = compare_images(wa, ha, &pa, &pb);
+    println!(
+        "mean-luminance ratio A/B = {:.4}; relative RMSE of luminance: all {:.4} | top half {:.4} | bottom half {:.4}",
+        c.ratio, c.rel_rmse, c.rel_rmse_top, c.rel_rmse_bottom
+    );
     Ok(())
 }

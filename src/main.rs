@@ -28,6 +28,8 @@ enum Command {
     Stats(cli::StatsArgs),
     /// Write a sky model as a lat-long EXR (an HDRI for Blender and other renderers).
     Sky(cli::SkyArgs),
+    /// Compare two EXRs: mean-luminance ratio and relative RMSE of luminance.
+    Compare(cli::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Info(a) => cli::info(a),
         Command::Stats(a) => cli::stats(a),
         Command::Sky(a) => cli::sky(a),
+        Command::Compare(a) => cli::compare(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -284,6 +284,9 @@ fn volume_budget_orders_energy() {
     let (n0, se0) = run(0);
     let (n1, se1) = run(1);
     let (ninf, seinf) = run(u32::MAX);
+    eprintln!(
+        "budget: N=0 {n0:.4e} ± {se0:.1e}, N=1 {n1:.4e} ± {se1:.1e}, N=∞ {ninf:.4e} ± {seinf:.1e}"
+    );
     let le = 1000.0 * brume::material::NITS_TO_RADIANCE as f64;
     let hi = le * (-4.0f64).exp();
     let lo = le * (-4.0f64 / (0.1f64 * 2f64.sqrt()).cos()).exp();

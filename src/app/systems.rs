@@ -332,9 +332,19 @@ pub fn finish_build(
     let used_mats = || materials.0.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
     let effects = Effects {
         triangles: !g.is_empty(),
-        punctual_lights: lights.0.len()
-            - lights.0.emissive_triangle_count()
-            - usize::from(lights.0.has_environment()),
+        punctual_lights: lights
+            .0
+            .lights()
+            .iter()
+            .filter(|l| {
+                matches!(
+                    l,
+                    crate::lights::Light::Directional { .. }
+                        | crate::lights::Light::Point { .. }
+                        | crate::lights::Light::Spot { .. }
+                )
+            })
+            .count(),
         emissive_triangles: lights.0.emissive_triangle_count(),
         background: background.is_some_and(|b| b.0.max_element() > 0.0),
         textures: used_mats().any(|m| {

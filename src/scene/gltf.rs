@@ -30,6 +30,13 @@
 //!   a note goes to the warnings. Bad values are
 //!   [`super::SceneErrorKind::InvalidValue`] naming `nodes[i].extras.<key>` and the node.
 //!   Other extras keys on such a node are warned about.
+//! - The loaded scene's `extras` (Blender scene Custom Properties) with a `sky_model` key
+//!   give [`LoadedScene::sky`] and, when they place a sun (`sun_direction_yup`, or
+//!   `sun_elevation_deg` + optional `sun_azimuth_deg`, or a date/place), [`LoadedScene::sun`]
+//!   (see [`super::sky_spec::sky_from_extras`] for the keys). Bad values are
+//!   [`super::SceneErrorKind::InvalidValue`] naming `scenes[i].extras.<key>`; sky/sun keys
+//!   without `sky_model` are warned about. Directional lights are loaded as lights as
+//!   usual (which of them drives the sky's sun is decided downstream).
 //! - KHR_materials_volume on a material with transmission > 0 and a finite
 //!   attenuationDistance adds an absorbing medium (σ_a = −ln(attenuationColor) /
 //!   attenuationDistance per RGB channel, σ_s = 0, isotropic) bounded by each mesh using it;
@@ -42,6 +49,7 @@ use super::medium::{
     volume_medium,
 };
 use super::primitives::{flatten_with_face_normals, smooth_normals};
+use super::sky_spec::{sky_from_extras, stray_sky_keys};
 use super::types::*;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
@@ -132,6 +140,9 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
         return Ok(ld.scene);
     };
     ld.scene.info.scene_extras = parse_extras(scene.extras());
+    if let Some(extras) = ld.scene.info.scene_extras.clone() {
+        scene_sky(&mut ld.scene, &scene, &extras)?;
+    }
     let mut stack = Vec::new();
     for node in scene.nodes() {
         ld.walk(node, Mat4::IDENTITY, &mut stack)?;
@@ -284,6 +295,39 @@ fn percent_decode(uri: &str) -> String {
         }
     }
     String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Sky and sun from the loaded scene's `extras` (see [`sky_from_extras`]).
+fn scene_sky(
+    out: &mut LoadedScene,
+    scene: &gltf::Scene,
+    extras: &serde_json::Value,
+) -> Result<(), K> {
+    let name = scene.name().unwrap_or("");
+    let found = sky_from_extras(extras).map_err(|e| K::InvalidValue {
+        key: format!("scenes[{}].extras.{}", scene.index(), e.key),
+        message: format!("scene \"{name}\": {}", e.message),
+    })?;
+    match found {
+        Some(found) => {
+            out.sky = Some(found.sky);
+            out.sun = found.sun;
+            out.info
+                .warnings
+                .extend(found.warnings.into_iter().map(|w| format!("{w} (scene \"{name}\")")));
+        }
+        None => {
+            let stray = stray_sky_keys(extras);
+            if !stray.is_empty() {
+                out.info.warnings.push(format!(
+                    "scene \"{name}\": extras {} look like sky/sun keys but there is no \
+                     sky_model; no sky or sun taken from them",
+                    stray.join(", ")
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Parses glTF `extras` into JSON (absent or unparsable → `None`).

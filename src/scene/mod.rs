@@ -2,7 +2,8 @@
 //!
 //! Owns the loaders for glTF 2.0 (`.gltf`, `.glb`), Wavefront OBJ/MTL (`.obj`) and TOML
 //! scene files, the descriptions of participating media (scene-file `[[medium]]`, glTF node
-//! extras, KHR_materials_volume, the `--fog` spec; see [`medium`] and [`fog_spec`]), the
+//! extras, KHR_materials_volume, the `--fog` spec; see [`medium`] and [`fog_spec`]), the sky
+//! and sun (scene-file `[sky]`/`[sun]`, glTF scene extras, CLI flags; see [`sky_spec`]), the
 //! built-in meshes (box, quad), the procedural wood texture, and texture decoding/sampling.
 //! It knows nothing about ECS, acceleration structures or rendering: `scene::spawn`
 //! (elsewhere) turns a [`LoadedScene`] into entities.
@@ -23,12 +24,14 @@ pub mod obj;
 pub mod primitives;
 pub mod procedural;
 pub mod scene_file;
+pub mod sky_spec;
 pub mod texture;
 
 pub use self::gltf::load_gltf;
 pub use fog_spec::parse_fog_spec;
 pub use obj::load_obj;
 pub use scene_file::{SceneFile, load_scene_file, parse_scene_file, transform_from};
+pub use sky_spec::{parse_sky_model, sky_from_flags, sun_from_flags};
 
 use std::path::Path;
 

@@ -7,14 +7,21 @@
 //! file does not give it, so the caller can tell "not given" from a default; the documented
 //! defaults are applied by the conversion helpers (`to_light`, `to_camera_desc`, ...).
 //!
-//! Reserved sections (`[sky]`, `[sun]`) give [`SceneErrorKind::NotYetSupported`]. To add
-//! one: give [`SceneFile`] a field for it and remove its name from [`RESERVED_SECTIONS`].
+//! Sections named in [`RESERVED_SECTIONS`] (none at present) give
+//! [`SceneErrorKind::NotYetSupported`]. To add one: give [`SceneFile`] a field for it and
+//! remove its name from [`RESERVED_SECTIONS`].
 //!
 //! Relative paths (assets, textures, medium grid files) are relative to the scene file's
 //! directory.
 //!
 //! `[[medium]]` ([`MediumSection`]) describes a participating medium; the defaults and
 //! checks are shared with glTF extras and `--fog` (see [`super::medium`]).
+//!
+//! `[sky]` ([`SkySection`]) and `[sun]` ([`SunSection`]) describe the sky and the sun; the
+//! checks are shared with glTF scene extras and the CLI flags (see [`super::sky_spec`]).
+//! They supersede the sky / sun of the assets (each section on its own: a scene file with
+//! only `[sky]` keeps an asset's sun). `[sun]` without `[sky]` is allowed (the renderer
+//! then uses its default Hošek–Wilkie sky).
 
 use super::error::{SceneError, SceneErrorKind as K};
 use super::load_asset;
@@ -23,6 +30,7 @@ use super::medium::{
 };
 use super::primitives::{box_mesh, quad_mesh, scale_uvs};
 use super::procedural::wood_texture;
+use super::sky_spec::{SKY_TOML_KEYS, SUN_TOML_KEYS, SkyError, SkyModelKind, SkyParams, SunParams};
 use super::types::*;
 use glam::{Mat4, Quat, Vec2, Vec3};
 use serde::Deserialize;
@@ -30,7 +38,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Top-level sections reserved for later versions; present → "not supported yet".
-pub const RESERVED_SECTIONS: &[&str] = &["sky", "sun"];
+/// (Empty: `[sky]` and `[sun]`, once reserved, are implemented.)
+pub const RESERVED_SECTIONS: &[&str] = &[];
 
 /// Resolution (texels per side) of the procedural wood texture.
 pub const WOOD_TEXTURE_SIZE: u32 = 1024;
@@ -57,6 +66,115 @@ pub struct SceneFile {
     /// `[[medium]]`: participating media.
     #[serde(default, rename = "medium")]
     pub media: Vec<MediumSection>,
+    /// `[sky]`: the sky (overrides an asset's sky).
+    #[serde(default)]
+    pub sky: Option<SkySection>,
+    /// `[sun]`: the sun (overrides an asset's sun).
+    #[serde(default)]
+    pub sun: Option<SunSection>,
+}
+
+/// `[sky]`: which sky model and its parameters. A key the model does not use is an error.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SkySection {
+    /// Required: `preetham` | `perez` | `hosek-wilkie` (also `hosek`, `hosek_wilkie`;
+    /// case-insensitive) | `uniform` | `none`.
+    pub model: Option<String>,
+    /// Preetham (fitted for [1.7, 10]) and Hošek–Wilkie ([1, 10]): finite and > 0; values
+    /// outside the fitted range are accepted (the renderer clamps and warns). Default 3.
+    pub turbidity: Option<f32>,
+    /// Hošek–Wilkie only: ground albedo in [0, 1] (default 0.3).
+    pub ground_albedo: Option<f32>,
+    /// Perez: sky clearness ε ≥ 1 (with `brightness`).
+    pub clearness: Option<f32>,
+    /// Perez: sky brightness Δ ≥ 0 (with `clearness`).
+    pub brightness: Option<f32>,
+    /// Perez: direct normal irradiance, W/m², ≥ 0 (with `diffuse_horizontal`).
+    pub direct_normal: Option<f32>,
+    /// Perez: diffuse horizontal irradiance, W/m², ≥ 0 (with `direct_normal`).
+    pub diffuse_horizontal: Option<f32>,
+    /// Uniform (required there): linear RGB radiance in film units, each ≥ 0.
+    pub color: Option<[f32; 3]>,
+}
+
+fn sky_err(section: &str) -> impl Fn(SkyError) -> K + '_ {
+    move |e| K::InvalidValue { key: format!("{section}.{}", e.key), message: e.message }
+}
+
+impl SkySection {
+    /// The sky, validated (see [`super::sky_spec`]); error keys are `sky.<key>`.
+    pub fn to_sky_desc(&self) -> Result<SkyDesc, K> {
+        let model = match self.model.as_deref() {
+            None => None,
+            Some(name) => Some(SkyModelKind::from_name(name).ok_or_else(|| K::InvalidValue {
+                key: "sky.model".into(),
+                message: format!(
+                    "unknown sky model \"{name}\" (expected preetham, perez, hosek-wilkie, \
+                     uniform or none)"
+                ),
+            })?),
+        };
+        SkyParams {
+            model,
+            turbidity: self.turbidity,
+            ground_albedo: self.ground_albedo,
+            clearness: self.clearness,
+            brightness: self.brightness,
+            direct_normal: self.direct_normal,
+            diffuse_horizontal: self.diffuse_horizontal,
+            color: self.color,
+        }
+        .build(&SKY_TOML_KEYS)
+        .map_err(sky_err("sky"))
+    }
+}
+
+/// `[sun]`: where the sun is. Exactly one position: `elevation_deg` (+ `azimuth_deg`),
+/// `direction`, or `date` + `time_utc` / `hour_utc` + `latitude` + `longitude`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SunSection {
+    /// Elevation above the horizon, degrees, [−90, 90].
+    pub elevation_deg: Option<f32>,
+    /// Azimuth from +X toward +Z, degrees (default 0; with `elevation_deg`).
+    pub azimuth_deg: Option<f32>,
+    /// Direction *towards* the sun (world, +Y up), non-zero; normalised.
+    pub direction: Option<[f32; 3]>,
+    /// Date `YYYY-MM-DD` (Gregorian, years −2000..=6000).
+    pub date: Option<String>,
+    /// UTC time of day `HH:MM` or `HH:MM:SS` (or give `hour_utc`).
+    pub time_utc: Option<String>,
+    /// UTC time of day in hours, [0, 24) (or give `time_utc`).
+    pub hour_utc: Option<f64>,
+    /// Latitude, degrees north, [−90, 90].
+    pub latitude: Option<f64>,
+    /// Longitude, degrees east, [−180, 180].
+    pub longitude: Option<f64>,
+    /// Apparent angular diameter, degrees, (0, 20] (default 0.5358).
+    pub angular_diameter_deg: Option<f32>,
+    /// False: the sky without its sun disc / sun light (default true).
+    pub enabled: Option<bool>,
+}
+
+impl SunSection {
+    /// The sun, validated (see [`super::sky_spec`]); error keys are `sun.<key>`.
+    pub fn to_sun_desc(&self) -> Result<SunDesc, K> {
+        SunParams {
+            elevation_deg: self.elevation_deg,
+            azimuth_deg: self.azimuth_deg,
+            direction: self.direction,
+            date: self.date.clone(),
+            time_utc: self.time_utc.clone(),
+            hour_utc: self.hour_utc,
+            latitude_deg: self.latitude,
+            longitude_deg: self.longitude,
+            angular_diameter_deg: self.angular_diameter_deg,
+            enabled: self.enabled,
+        }
+        .build(&SUN_TOML_KEYS)
+        .map_err(sky_err("sun"))
+    }
 }
 
 /// Tone-mapping operator names accepted by `render.tone_map`.
@@ -847,6 +965,12 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
     for (i, l) in sf.lights.iter().enumerate() {
         l.validate(&format!("light[{i}]"))?;
     }
+    if let Some(sky) = &sf.sky {
+        sky.to_sky_desc()?;
+    }
+    if let Some(sun) = &sf.sun {
+        sun.to_sun_desc()?;
+    }
     for (i, m) in sf.media.iter().enumerate() {
         m.to_medium_desc(i, Path::new(""))?;
     }
@@ -894,7 +1018,8 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
 /// transform), builds objects (meshes, materials, textures), lights and `[[medium]]` media
 /// (appended to `LoadedScene::media` after the media of the assets). The scene-file
 /// camera, when given, is `cameras[0]` (asset cameras follow). A grid medium's `file` must
-/// exist (it is not decoded here).
+/// exist (it is not decoded here). `[sky]` / `[sun]`, when given, replace
+/// `LoadedScene::sky` / `LoadedScene::sun` from the assets (each on its own).
 ///
 /// An error inside an asset is wrapped in [`SceneErrorKind::Asset`], so the message names
 /// the scene file and the asset file.
@@ -956,6 +1081,13 @@ pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneErr
         }
         scene.media.push(desc);
     }
+    // Applied after the assets: the scene file's own sections win over asset extras.
+    if let Some(sky) = &sf.sky {
+        scene.sky = Some(sky.to_sky_desc().map_err(fail)?);
+    }
+    if let Some(sun) = &sf.sun {
+        scene.sun = Some(sun.to_sun_desc().map_err(fail)?);
+    }
     Ok((sf, scene))
 }
 
@@ -1016,10 +1148,20 @@ mod tests {
             matches!(&e, Some(K::InvalidValue { key, .. }) if key == "tone_map"),
             "bad tone map: {e:?}"
         );
-        let e = parse_scene_str("[sun]\nelevation_deg = 1\n").err();
+        let e = parse_scene_str("[sun]\nelevation_deg = 95\n").err();
         assert!(
-            matches!(&e, Some(K::NotYetSupported { section }) if section == "sun"),
-            "reserved: {e:?}"
+            matches!(&e, Some(K::InvalidValue { key, .. }) if key == "sun.elevation_deg"),
+            "sun range: {e:?}"
+        );
+        let e = parse_scene_str("[sky]\nmodel = \"hosek\"\nturbidty = 3\n").err();
+        assert!(
+            matches!(&e, Some(K::UnknownKey { key, line: 3, .. }) if key == "turbidty"),
+            "unknown sky key: {e:?}"
+        );
+        let e = parse_scene_str("[sky]\nturbidity = 3\n").err();
+        assert!(
+            matches!(&e, Some(K::InvalidValue { key, .. }) if key == "sky.model"),
+            "model required: {e:?}"
         );
         let e = parse_scene_str("[[medium]]\nsigma = 1\n").err();
         assert!(
