@@ -4,3 +4,5 @@
 
 pub mod chi2;
 pub mod scenes;
+#[macro_use]
+pub mod loading;

@@ -28,7 +28,7 @@ pub fn flat_sphere(radius: f32, rings: u32, segments: u32, material: u32) -> Mes
         Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()) * radius
     };
     let mut positions = Vec::new();
-    let mut tri = |a: Vec3, b: Vec3, c: Vec3, positions: &mut Vec<Vec3>| {
+    let tri = |a: Vec3, b: Vec3, c: Vec3, positions: &mut Vec<Vec3>| {
         if (b - a).cross(c - a).length_squared() > 0.0 {
             positions.extend([a, b, c]);
         }
