@@ -10,7 +10,6 @@ mod common;
 
 use brume::scene::*;
 use common::loading::*;
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 // ---------------------------------------------------------------- bad glTF
