@@ -338,3 +338,38 @@ fn extreme_densities_stay_finite() {
         }
     }
 }
+
+/// A medium bounded by a mesh that is also drawn (KHR_materials_volume glass) cannot be
+/// entered while surfaces are opaque: Build skips it and says so, instead of tracking it.
+#[test]
+fn media_inside_opaque_drawn_meshes_are_skipped() {
+    let sphere = std::sync::Arc::new(flat_sphere(1.0, 8, 16, 0));
+    let mut s = LoadedScene { materials: vec![lambert([0.5; 3])], ..Default::default() };
+    s.meshes.push(brume::scene::MeshInstance {
+        mesh: sphere.clone(),
+        transform: Mat4::IDENTITY,
+        node_name: "glass".into(),
+        extras: None,
+    });
+    s.media.push(medium(
+        0.0,
+        1.0,
+        DensityDesc::Constant,
+        BoundsDesc::Mesh { mesh: sphere, transform: Mat4::IDENTITY },
+        PhaseDesc::Isotropic,
+    ));
+    s.media.push(medium(
+        0.1,
+        0.0,
+        DensityDesc::Constant,
+        BoundsDesc::Infinite,
+        PhaseDesc::Isotropic,
+    ));
+    let mut r = Renderer::new(RenderSettings { width: 4, height: 4, spp: 1, ..Default::default() });
+    r.set_scene(s);
+    r.prepare().expect("prepare");
+    let effects = r.world().resource::<brume::app::Effects>();
+    assert_eq!(effects.media.len(), 1, "only the free medium is tracked: {:?}", effects.media);
+    let notes = &r.world().resource::<brume::app::BuildNotes>().0;
+    assert!(notes.iter().any(|n| n.contains("skipped")), "the skip is reported: {notes:?}");
+}

@@ -83,8 +83,29 @@ pub fn build_geometry(
 }
 
 /// Build: turn the scene's medium descriptions into trackable media.
-pub fn build_media_system(mut commands: Commands, media: Option<Res<SceneMedia>>) {
-    let descs = media.map(|m| m.0.clone()).unwrap_or_default();
+///
+/// A medium bounded by a mesh that is also drawn as a surface (KHR_materials_volume glass)
+/// is skipped: surfaces are opaque until transmission is simulated, so no path can enter
+/// it, and tracking it would only cost time.
+pub fn build_media_system(
+    mut commands: Commands,
+    media: Option<Res<SceneMedia>>,
+    meshes: Query<&Mesh>,
+    mut notes: ResMut<BuildNotes>,
+) {
+    let drawn: std::collections::HashSet<*const crate::scene::MeshData> =
+        meshes.iter().map(|m| std::sync::Arc::as_ptr(&m.0)).collect();
+    let mut descs = media.map(|m| m.0.clone()).unwrap_or_default();
+    descs.retain(|d| match &d.bounds {
+        crate::scene::BoundsDesc::Mesh { mesh, .. } if drawn.contains(&std::sync::Arc::as_ptr(mesh)) => {
+            notes.0.push(format!(
+                "medium '{}' skipped: its boundary is an opaque surface (transmission is not simulated yet)",
+                d.name
+            ));
+            false
+        }
+        _ => true,
+    });
     match crate::media::build_media(&descs, std::path::Path::new(".")) {
         Ok(set) => commands.insert_resource(Media(set)),
         Err(e) => {
