@@ -49,6 +49,45 @@ fn table_spectrum(pairs: &[[f32; 2]]) -> CoefficientSpectrum {
     CoefficientSpectrum::Table(CoefficientTable::new(360.0, STEP, &values))
 }
 
+/// The world AABB of `mesh` if the mesh *is* that box: every vertex on a corner of the
+/// box, every triangle lying in one of its six faces, and the faces covering the box's
+/// surface area exactly once (so an open or partial box is not mistaken for a closed one).
+fn box_of_mesh(mesh: &crate::scene::MeshData, transform: Mat4) -> Option<(glam::Vec3, glam::Vec3)> {
+    let pts: Vec<glam::Vec3> =
+        mesh.positions.iter().map(|&p| transform.transform_point3(p)).collect();
+    let (lo, hi) = pts.iter().fold(
+        (glam::Vec3::splat(f32::INFINITY), glam::Vec3::splat(f32::NEG_INFINITY)),
+        |(a, b), &p| (a.min(p), b.max(p)),
+    );
+    let ext = hi - lo;
+    if !(ext.min_element() > 0.0) || !ext.is_finite() {
+        return None;
+    }
+    let tol = 1e-5 * ext.max_element();
+    let on = |v: f32, a: f32, b: f32| (v - a).abs() <= tol || (v - b).abs() <= tol;
+    if !pts.iter().all(|p| on(p.x, lo.x, hi.x) && on(p.y, lo.y, hi.y) && on(p.z, lo.z, hi.z)) {
+        return None;
+    }
+    let mut area = 0.0f64;
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| pts.get(i as usize).copied());
+        let (Some(a), Some(b), Some(c)) = (a, b, c) else { return None };
+        // All three corners on one common face plane.
+        let face = (0..3).any(|k| {
+            let (l, h) = (lo[k], hi[k]);
+            [a[k], b[k], c[k]].iter().all(|&v| (v - l).abs() <= tol)
+                || [a[k], b[k], c[k]].iter().all(|&v| (v - h).abs() <= tol)
+        });
+        if !face {
+            return None;
+        }
+        area += 0.5 * (b - a).cross(c - a).length() as f64;
+    }
+    let surface = 2.0
+        * (ext.x as f64 * ext.y as f64 + ext.y as f64 * ext.z as f64 + ext.z as f64 * ext.x as f64);
+    ((area - surface).abs() <= 1e-4 * surface).then_some((lo, hi))
+}
+
 fn affine(m: Mat4) -> Option<Affine3A> {
     let a = Affine3A::from_mat4(m);
     let inv = a.inverse();
@@ -85,6 +124,17 @@ pub fn build_medium(desc: &MediumDesc, base_dir: &Path) -> Result<Medium, String
             world_to_local: affine(*transform)
                 .ok_or_else(|| format!("medium '{name}': its box transform is singular"))?,
         },
+        BoundsDesc::Mesh { mesh, transform } if box_of_mesh(mesh, *transform).is_some() => {
+            // A closed box mesh (Blender's usual fog volume) is exactly its box: slab tests
+            // instead of ray casts against the boundary.
+            let (lo, hi) =
+                box_of_mesh(mesh, *transform).unwrap_or((glam::Vec3::ZERO, glam::Vec3::ONE));
+            let unit_to_world = Mat4::from_translation(0.5 * (lo + hi)) * Mat4::from_scale(hi - lo);
+            MediumBounds::Box {
+                world_to_local: affine(unit_to_world)
+                    .ok_or_else(|| format!("medium '{name}': its box is degenerate"))?,
+            }
+        }
         BoundsDesc::Mesh { mesh, transform } => {
             let g =
                 SceneGeometry::build(&[Placement { mesh: mesh.clone(), transform: *transform }]);
