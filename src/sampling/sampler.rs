@@ -38,23 +38,41 @@ const SOBOL_DIM1: [u32; 32] = {
 };
 
 /// Sobol dimension 1 for index `i` (no Gray code: direct XOR of the set bits' directions).
-#[inline]
-fn sobol_dim1(mut i: u32) -> u32 {
-    let mut x = 0u32;
-    let mut k = 0;
-    while i != 0 {
-        if i & 1 != 0 {
-            x ^= SOBOL_DIM1[k];
+/// Dimension-1 Sobol matrix applied byte by byte: `SOBOL_DIM1_BYTES[b][v]` is the XOR of
+/// the direction numbers selected by the bits of byte value `v` at byte position `b`. Four
+/// table lookups replace a loop over up to 32 bits (the shuffled index is a full 32-bit
+/// value, so that loop always ran 32 mispredicting iterations; profiling showed the sampler
+/// at 18 % of a fog render).
+const SOBOL_DIM1_BYTES: [[u32; 256]; 4] = {
+    let mut t = [[0u32; 256]; 4];
+    let mut b = 0;
+    while b < 4 {
+        let mut v = 0;
+        while v < 256 {
+            let mut x = 0u32;
+            let mut k = 0;
+            while k < 8 {
+                if v & (1 << k) != 0 {
+                    x ^= SOBOL_DIM1[b * 8 + k];
+                }
+                k += 1;
+            }
+            t[b][v] = x;
+            v += 1;
         }
-        i >>= 1;
-        k += 1;
+        b += 1;
     }
-    x
+    t
+};
+
+#[inline]
+fn sobol_dim1(i: u32) -> u32 {
+    SOBOL_DIM1_BYTES[0][(i & 0xff) as usize]
+        ^ SOBOL_DIM1_BYTES[1][((i >> 8) & 0xff) as usize]
+        ^ SOBOL_DIM1_BYTES[2][((i >> 16) & 0xff) as usize]
+        ^ SOBOL_DIM1_BYTES[3][(i >> 24) as usize]
 }
 
-/// Laine–Karras style hash permutation with Burley's improved constants (Burley 2020, §3,
-/// listing "laine_karras_permutation"). Acting on *bit-reversed* values, each output bit
-/// depends only on less significant input bits, which is what makes it an Owen scramble.
 #[inline]
 fn laine_karras_permutation(mut x: u32, seed: u32) -> u32 {
     x = x.wrapping_add(seed);
@@ -131,6 +149,25 @@ impl Sampler {
 mod tests {
     use super::*;
     use crate::sampling::Pcg32;
+
+    #[test]
+    fn sobol_dim1_table_matches_bitwise_definition() {
+        let bitwise = |mut i: u32| {
+            let (mut x, mut k) = (0u32, 0);
+            while i != 0 {
+                if i & 1 != 0 {
+                    x ^= SOBOL_DIM1[k];
+                }
+                i >>= 1;
+                k += 1;
+            }
+            x
+        };
+        let mut rng = Pcg32::new(5, 9);
+        for i in (0..4096u32).chain((0..4096).map(|_| rng.next_u32())).chain([u32::MAX]) {
+            assert_eq!(sobol_dim1(i), bitwise(i), "index {i:#x}");
+        }
+    }
 
     #[test]
     fn sobol_dim1_direction_numbers_match_known_m() {
