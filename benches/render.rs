@@ -1,5 +1,6 @@
 //! Rendering throughput: samples per second on the Cornell box and DamagedHelmet
-//! (from ../shared/assets; skipped when absent), and 1- vs 2-thread scaling.
+//! (from ../shared/assets; skipped when absent), and 1- vs 2-thread scaling, at
+//! 256×256 and 8 spp per measurement.
 //!
 //! Run: `cargo bench --bench render`. Results are recorded in the README.
 
@@ -17,9 +18,9 @@ fn shared(rel: &str) -> Option<PathBuf> {
     p.exists().then_some(p)
 }
 
-const W: u32 = 128;
-const H: u32 = 128;
-const SPP: u32 = 4;
+const W: u32 = 256;
+const H: u32 = 256;
+const SPP: u32 = 8;
 
 fn bench_scene(b: Bencher, rel: &str, threads: usize) {
     let Some(path) = shared(rel) else {

@@ -396,7 +396,12 @@ pub fn finish_build(
     };
     commands.insert_resource(effects);
     commands.insert_resource(FilmBuffer(Film::new(settings.width, settings.height)));
-    commands.insert_resource(RenderProgress { next_pass_samples: 1, ..Default::default() });
+    // Passes of about 2^18 samples: each pass ends at a barrier where threads wait for the
+    // slowest row, so tiny passes waste cores on small images; the result does not depend
+    // on the pass size (per-sample seeding).
+    let pixels = (settings.width as u64 * settings.height as u64).max(1);
+    let per_pass = (262_144 / pixels).clamp(1, 16) as u32;
+    commands.insert_resource(RenderProgress { next_pass_samples: per_pass, ..Default::default() });
 }
 
 /// Render: trace one pass into the film.
