@@ -91,14 +91,20 @@ fn info_lists_contents_and_effects() {
         "triangles",
         "materials:",
         "textures:",
-        "lights: 1",
+        "lights: 0",
         "cameras:",
+        "media: 1",
         "effects:",
         "unsupported",
     ] {
         assert!(stdout.contains(want), "`brume info` output lacks {want:?}:\n{stdout}");
     }
-    assert!(stdout.contains("directional, 100000 lux"), "sun not listed:\n{stdout}");
+    // The effects line names the sky and the medium with its estimator.
+    assert!(stdout.contains("hosek-wilkie sky"), "sky not listed:\n{stdout}");
+    assert!(
+        stdout.contains("medium 'ground fog' (exponential height fog"),
+        "medium not listed:\n{stdout}"
+    );
 }
 
 /// One error line on stderr that names `file`, a failing exit code, and no output file.
