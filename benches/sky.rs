@@ -1,0 +1,99 @@
+//! Sky benchmarks: radiance per direction from the analytic models against the stored
+//! table (the seed's "stored sky data"), table build time per resolution, and table
+//! sampling. The error each table size costs is measured in `tests/sky.rs`
+//! (`sky_table_reconstruction_error`) and tabulated in the README.
+//!
+//! Run: `cargo bench --bench sky`.
+
+use std::sync::LazyLock;
+
+use brume::sky::{SkyModel, SkyModelKind, SkyParams, SkyTable};
+use brume::spectral::SampledWavelengths;
+use divan::{Bencher, black_box, counter::ItemsCount};
+use glam::{Vec2, Vec3};
+
+fn main() {
+    divan::main();
+}
+
+fn model(kind: &str) -> SkyModel {
+    let model = match kind {
+        "preetham" => SkyModelKind::Preetham,
+        _ => SkyModelKind::HosekWilkie,
+    };
+    SkyParams {
+        model,
+        turbidity: 3.0,
+        ground_albedo: 0.3,
+        sun_elevation_deg: 20.0,
+        ..SkyParams::default()
+    }
+    .build()
+    .0
+}
+
+/// 4096 directions over the upper hemisphere and their wavelength sets.
+static QUERIES: LazyLock<Vec<(Vec3, SampledWavelengths)>> = LazyLock::new(|| {
+    let mut s = 0x2545_f491u64;
+    let mut rnd = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 40) as f32 / (1u64 << 24) as f32
+    };
+    (0..4096)
+        .map(|_| {
+            let (z, phi) = (rnd(), rnd() * std::f32::consts::TAU);
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            (Vec3::new(r * phi.cos(), z, r * phi.sin()), SampledWavelengths::sample_visible(rnd()))
+        })
+        .collect()
+});
+
+#[divan::bench(args = ["hosek-wilkie", "preetham"])]
+fn analytic_radiance(b: Bencher, kind: &str) {
+    let m = model(kind);
+    let q = &*QUERIES;
+    b.counter(ItemsCount::new(q.len())).bench(|| {
+        let mut acc = 0.0f32;
+        for (w, l) in q {
+            acc += m.radiance(*w, l).average();
+        }
+        acc
+    });
+}
+
+#[divan::bench(args = ["hosek-wilkie", "preetham"])]
+fn table_radiance(b: Bencher, kind: &str) {
+    let t = SkyTable::new(&model(kind), SkyTable::DEFAULT_WIDTH, SkyTable::DEFAULT_HEIGHT);
+    let q = &*QUERIES;
+    b.counter(ItemsCount::new(q.len())).bench(|| {
+        let mut acc = 0.0f32;
+        for (w, l) in q {
+            acc += t.radiance(*w, l).average();
+        }
+        acc
+    });
+}
+
+#[divan::bench(args = [(128, 64), (256, 128), (512, 256)], sample_count = 10)]
+fn table_build_hosek(b: Bencher, size: (u32, u32)) {
+    let m = model("hosek-wilkie");
+    b.bench(|| SkyTable::new(black_box(&m), size.0, size.1));
+}
+
+#[divan::bench]
+fn table_sample(b: Bencher) {
+    let t =
+        SkyTable::new(&model("hosek-wilkie"), SkyTable::DEFAULT_WIDTH, SkyTable::DEFAULT_HEIGHT);
+    let q = &*QUERIES;
+    b.counter(ItemsCount::new(q.len())).bench(|| {
+        let mut acc = 0.0f32;
+        for (i, (w, _)) in q.iter().enumerate() {
+            let (d, pdf) =
+                t.sample(Vec2::new(w.x.abs().fract(), (i as f32 + 0.5) / q.len() as f32));
+            acc += d.y * pdf;
+        }
+        acc
+    });
+}
