@@ -373,3 +373,34 @@ fn media_inside_opaque_drawn_meshes_are_skipped() {
     let notes = &r.world().resource::<brume::app::BuildNotes>().0;
     assert!(notes.iter().any(|n| n.contains("skipped")), "the skip is reported: {notes:?}");
 }
+
+/// Tracking decisions draw from a stream seeded by each sample's own sequence, so a fogged
+/// render is bit-identical whatever the thread count.
+#[test]
+fn fog_render_is_bit_identical_across_thread_counts() {
+    let run = |threads: usize| {
+        let mut s = scene(vec![ground_quad(20.0, 0)], vec![lambert([0.5; 3])]);
+        s.media.push(medium(
+            0.3,
+            0.05,
+            DensityDesc::Height { base_height_m: 0.0, scale_height_m: 2.0 },
+            BoundsDesc::Infinite,
+            PhaseDesc::HenyeyGreenstein { g: 0.6 },
+        ));
+        let camera = Camera::look_at(Vec3::new(0.0, 1.5, 6.0), Vec3::ZERO, Vec3::Y, 0.8);
+        let settings = RenderSettings {
+            width: 19,
+            height: 11,
+            spp: 5,
+            threads,
+            seed: 3,
+            ..Default::default()
+        };
+        render(s, camera, settings, Some(Vec3::splat(0.5))).0.linear
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.iter().any(|c| c.max_element() > 0.0));
+    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(x.to_array().map(f32::to_bits), y.to_array().map(f32::to_bits), "pixel {i}");
+    }
+}
