@@ -80,6 +80,9 @@ pub struct RenderArgs {
     /// default the first directional light is the sun and sets its direction).
     #[arg(long = "keep-sun-lamp")]
     pub keep_sun_lamp: bool,
+    /// Exit with an error if the film rejected any (non-finite or negative) sample.
+    #[arg(long)]
+    pub strict: bool,
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub quiet: bool,
@@ -272,6 +275,13 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
             stats.rays as f64 / t / 1e6,
             stats.bad_samples
         );
+    }
+    if a.strict && stats.bad_samples > 0 {
+        return Err(brume::Error::Settings(format!(
+            "{}: {} bad samples were rejected (--strict)",
+            a.scene.display(),
+            stats.bad_samples
+        )));
     }
     Ok(())
 }
