@@ -227,8 +227,12 @@ fn renderer_for(p: Prepared, settings: RenderSettings) -> Renderer {
 /// `brume render`.
 pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     let mut prepared = load(&a.scene)?;
+    let mut fit = Vec::new();
     for spec in &a.fog {
         let m = scene::parse_fog_spec(spec).map_err(brume::Error::Settings)?;
+        if matches!(m.bounds, scene::BoundsDesc::Infinite) {
+            fit.push(prepared.loaded.media.len());
+        }
         prepared.loaded.media.push(m);
     }
     apply_sky_flags(&mut prepared.loaded, &a)?;
@@ -245,6 +249,9 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     settings.keep_sun_lamp = a.keep_sun_lamp;
     let (w, h, spp) = (settings.width, settings.height, settings.spp);
     let mut r = renderer_for(prepared, settings);
+    if !fit.is_empty() {
+        r.world_mut().insert_resource(brume::app::FitMediaToScene(fit));
+    }
     let start = Instant::now();
     let bar = if a.quiet || !stderr_is_tty {
         indicatif::ProgressBar::hidden()

@@ -220,3 +220,43 @@ fn bad_flag_values_are_errors() {
         assert!(!png.exists());
     }
 }
+
+/// `--fog` without bounds fills a box around the scene and the camera (an infinite fog
+/// would block the sun entirely), says so, and the fogged render is lit.
+#[test]
+fn fog_flag_fills_the_scene_and_is_lit() {
+    let d = scratch("fog");
+    let (png, exr) = (d.join("f.png"), d.join("f.exr"));
+    let out = brume(&[
+        "render",
+        &repo("tests/fixtures/good/triangle.gltf"),
+        "--fog",
+        "visibility=5m",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--spp",
+        "8",
+        "-o",
+        png.to_str().unwrap(),
+        "--exr",
+        exr.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("fills the box"), "the automatic fog box must be reported: {stderr}");
+    let (_, _, px) = brume::film::read_exr(&exr).expect("EXR");
+    let mean: f32 =
+        px.iter().map(|p| brume::spectral::luminance(*p)).sum::<f32>() / px.len() as f32;
+    assert!(mean > 0.0, "a fogged scene under the default sun must not be black");
+    let bad = brume(&[
+        "render",
+        &repo("tests/fixtures/good/triangle.gltf"),
+        "--fog",
+        "g=1.5",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(1), "a bad --fog spec is an error");
+}

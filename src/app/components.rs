@@ -73,6 +73,12 @@ pub struct SkyInfo(pub Option<String>);
 #[derive(Resource, Debug, Default, Clone)]
 pub struct SceneMedia(pub Vec<MediumDesc>);
 
+/// Indices (into the scene's media) of unbounded media that should instead fill a box
+/// around the scene and the camera (`--fog` without bounds): an infinite medium would
+/// extinguish every light at infinity (sun, sky) completely.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct FitMediaToScene(pub Vec<usize>);
+
 /// Participating media, ready for tracking (built in Build; empty when the scene has none).
 #[derive(Resource, Debug, Default)]
 pub struct Media(pub MediaSet);

@@ -86,7 +86,7 @@ impl Renderer {
         );
         schedules.add_systems(Load, systems::load_scene);
         schedules.add_systems(Build, systems::build_geometry.in_set(BuildSystems::Geometry));
-        schedules.add_systems(Build, systems::build_media_system.in_set(BuildSystems::Geometry));
+        schedules.add_systems(Build, systems::build_media_system.in_set(BuildSystems::Lights));
         schedules.add_systems(Build, systems::build_sky.in_set(BuildSystems::Geometry));
         schedules.add_systems(Build, systems::choose_camera.in_set(BuildSystems::Camera));
         schedules.add_systems(Build, systems::build_lights.in_set(BuildSystems::Lights));

@@ -92,10 +92,38 @@ pub fn build_media_system(
     media: Option<Res<SceneMedia>>,
     meshes: Query<&Mesh>,
     mut notes: ResMut<BuildNotes>,
+    fit: Option<Res<FitMediaToScene>>,
+    geometry: Res<Geometry>,
+    camera: Res<ActiveCamera>,
 ) {
     let drawn: std::collections::HashSet<*const crate::scene::MeshData> =
         meshes.iter().map(|m| std::sync::Arc::as_ptr(&m.0)).collect();
     let mut descs = media.map(|m| m.0.clone()).unwrap_or_default();
+    if let Some(fit) = fit {
+        let (lo, hi) = geometry.0.bounds;
+        if lo.cmple(hi).all() {
+            let eye = camera.0.position();
+            let (lo, hi) = (lo.min(eye), hi.max(eye));
+            let margin = 0.1 * (hi - lo).length().max(1e-3);
+            let (lo, hi) = (lo - Vec3::splat(margin), hi + Vec3::splat(margin));
+            for &i in &fit.0 {
+                if let Some(d) = descs.get_mut(i) {
+                    if matches!(d.bounds, crate::scene::BoundsDesc::Infinite) {
+                        d.bounds = crate::scene::BoundsDesc::Box {
+                            transform: glam::Mat4::from_translation(0.5 * (lo + hi))
+                                * glam::Mat4::from_scale(hi - lo),
+                        };
+                        notes.0.push(format!(
+                            "medium '{}' fills the box {:?} .. {:?} m around the scene and the camera (give min/max to choose)",
+                            d.name,
+                            lo.to_array(),
+                            hi.to_array()
+                        ));
+                    }
+                }
+            }
+        }
+    }
     descs.retain(|d| match &d.bounds {
         crate::scene::BoundsDesc::Mesh { mesh, .. } if drawn.contains(&std::sync::Arc::as_ptr(mesh)) => {
             notes.0.push(format!(
