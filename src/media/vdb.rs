@@ -13,7 +13,7 @@
 //!   OpenVDB's convention (index `(i, j, k)` is the centre of a voxel), so the cube spans
 //!   index `[min − ½, max + ½]` through the file's linear (scale + translate) transform.
 //!
-//! `vdb-rs` has `todo!()`/indexing panics on some unsupported or malformed inputs; they are
+//! `vdb-rs` has unfinished-feature and indexing panics on some unsupported or malformed inputs; they are
 //! caught and reported as [`GridErrorKind::Vdb`]. Its allocation sizes come from the file, so
 //! a hostile file could still exhaust memory (an abort, not a panic); only open trusted files.
 
