@@ -870,3 +870,46 @@ fn sky_table_handles_black_night_sky_and_degenerate_sizes() {
         }
     }
 }
+
+/// Hošek–Wilkie against Mitsuba 3.9.1's `sunsky` (sun excluded), per direction and
+/// wavelength: 3 skies × 7 directions × 7 wavelengths. The fixture was made with
+/// `tests/fixtures/mitsuba_sunsky.py` (the command is in its header).
+#[test]
+fn hosek_wilkie_matches_mitsuba_sunsky_per_direction() {
+    use brume::sky::{SkyModelKind, SkyParams};
+    use brume::spectral::SampledWavelengths;
+    let text = include_str!("fixtures/peers/mitsuba_sunsky_radiance.json");
+    let v: serde_json::Value = serde_json::from_str(text).expect("fixture parses");
+    let values = v["values"].as_array().expect("values");
+    assert!(values.len() >= 100, "fixture too small");
+    let mut worst = 0.0f64;
+    for e in values {
+        let f = |k: &str| e[k].as_f64().expect(k) as f32;
+        let d = e["direction"].as_array().expect("direction");
+        let w = glam::Vec3::new(
+            d[0].as_f64().unwrap() as f32,
+            d[1].as_f64().unwrap() as f32,
+            d[2].as_f64().unwrap() as f32,
+        );
+        let (model, _) = SkyParams {
+            model: SkyModelKind::HosekWilkie,
+            turbidity: f("turbidity"),
+            ground_albedo: f("albedo"),
+            sun_elevation_deg: f("sun_elevation_deg"),
+            sun_azimuth_deg: f("sun_azimuth_deg"),
+            ..SkyParams::default()
+        }
+        .build();
+        let lambda_nm = f("lambda_nm");
+        // Hero wavelength exactly at λ: uniform sampling with u = (λ − 360) / 470.
+        let lambda = SampledWavelengths::sample_uniform((lambda_nm - 360.0) / 470.0);
+        assert!((lambda.lambda(0) - lambda_nm).abs() < 1e-3);
+        let ours = model.radiance(w, &lambda)[0] as f64;
+        let theirs = e["radiance"].as_f64().expect("radiance");
+        let rel = (ours - theirs).abs() / theirs.abs().max(1e-12);
+        worst = worst.max(rel);
+        // The issue asks for agreement within 1 % per direction.
+        assert!(rel < 0.01, "{e}: brume {ours} vs Mitsuba {theirs} ({:.3} %)", 100.0 * rel);
+    }
+    eprintln!("Hošek–Wilkie vs Mitsuba sunsky: worst relative difference {:.4} %", 100.0 * worst);
+}
