@@ -17,8 +17,7 @@ use crate::sampling::{
 use crate::scene::{Light as SceneLight, LightKind};
 use crate::sky::{SkyTable, Sun};
 use crate::spectral::{
-    RgbIlluminantSpectrum, SampledSpectrum, SampledWavelengths, luminance, spectrum_to_xyz,
-    xyz_to_linear_srgb,
+    RgbIlluminantSpectrum, SampledSpectrum, SampledWavelengths, spectrum_to_xyz,
 };
 
 /// The sky as a light: its tabulated radiance (the seed's "stored sky data", sampled by
@@ -131,7 +130,7 @@ fn luminance_of(f: impl Fn(&SampledWavelengths) -> SampledSpectrum) -> f32 {
     let mut y = 0.0;
     for k in 0..N {
         let lambda = SampledWavelengths::sample_visible((k as f32 + 0.5) / N as f32);
-        y += luminance(xyz_to_linear_srgb(spectrum_to_xyz(f(&lambda), &lambda)));
+        y += spectrum_to_xyz(f(&lambda), &lambda).y;
     }
     (y / N as f32).max(0.0)
 }
