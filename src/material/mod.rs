@@ -53,8 +53,20 @@ pub struct MaterialTable {
     pub textures: Vec<Texture>,
     /// Emissive factor → nits.
     pub emissive_units: EmissiveUnits,
-    /// Per-material: true when emission is non-zero.
-    emissive: Vec<bool>,
+    /// Per-material spectra that do not depend on the hit point, upsampled once here
+    /// instead of at every hit.
+    prepared: Vec<PreparedMaterial>,
+}
+
+/// The hit-independent spectra of one material.
+#[derive(Clone, Copy, Debug)]
+struct PreparedMaterial {
+    /// Emission is non-zero.
+    emissive: bool,
+    /// KHR_materials_specular colour.
+    specular_color: RgbAlbedoSpectrum,
+    /// Emitted radiance when no emissive texture modulates it.
+    emission: Option<RgbIlluminantSpectrum>,
 }
 
 /// What a hit point does to light.
@@ -99,8 +111,20 @@ impl MaterialTable {
                 }
             }
         }
-        let emissive = materials.iter().map(|m| m.emissive.iter().any(|&c| c > 0.0)).collect();
-        Self { materials, textures, emissive_units: units, emissive }
+        let prepared = materials
+            .iter()
+            .map(|m| {
+                let emissive = m.emissive.iter().any(|&c| c > 0.0);
+                let nits = Vec3::from(m.emissive) * units.to_nits();
+                PreparedMaterial {
+                    emissive,
+                    specular_color: RgbAlbedoSpectrum::new(Vec3::from(m.specular_color)),
+                    emission: (emissive && m.emissive_texture.is_none())
+                        .then(|| RgbIlluminantSpectrum::new(nits * NITS_TO_RADIANCE)),
+                }
+            })
+            .collect();
+        Self { materials, textures, emissive_units: units, prepared }
     }
 
     /// The material `id` (clamped to the table).
@@ -112,7 +136,7 @@ impl MaterialTable {
     /// True when material `id` emits light.
     #[inline]
     pub fn is_emissive(&self, id: u32) -> bool {
-        self.emissive.get(id as usize).copied().unwrap_or(false)
+        self.prepared.get(id as usize).is_some_and(|p| p.emissive)
     }
 
     #[inline]
@@ -139,8 +163,12 @@ impl MaterialTable {
         uv: Vec2,
         lambda: &SampledWavelengths,
     ) -> SampledSpectrum {
-        if !self.is_emissive(id) {
+        let Some(p) = self.prepared.get(id as usize) else { return SampledSpectrum::ZERO };
+        if !p.emissive {
             return SampledSpectrum::ZERO;
+        }
+        if let Some(e) = p.emission {
+            return e.sample(lambda);
         }
         let e = self.emission_nits(id, uv);
         RgbIlluminantSpectrum::new(e * NITS_TO_RADIANCE).sample(lambda)
@@ -224,7 +252,9 @@ impl MaterialTable {
                 metallic: metallic.clamp(0.0, 1.0),
                 alpha: roughness * roughness,
                 specular: m.specular_factor.clamp(0.0, 1.0),
-                specular_color: RgbAlbedoSpectrum::new(Vec3::from(m.specular_color)).sample(lambda),
+                specular_color: self.prepared[(sg.material as usize).min(self.prepared.len() - 1)]
+                    .specular_color
+                    .sample(lambda),
                 ior: m.ior,
             })
         };
