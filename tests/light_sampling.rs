@@ -49,6 +49,7 @@ fn every_rotated_wavelength_follows_the_visible_pdf() {
         let reported = w.pdf()[k];
         let expected = visible_wavelength_pdf(w.lambda(k));
         assert!(
+            // Same formula evaluated twice in f32: only rounding may differ.
             (reported - expected).abs() <= 1e-5 * expected,
             "wavelength {k}: reported pdf {reported} vs pdf(λ) {expected}"
         );
@@ -126,6 +127,7 @@ fn light_selection_is_proportional_to_power_chi2() {
     for (i, e) in expected.iter().enumerate() {
         let pmf = lights.selection_pmf(i);
         // The triangle order in the light list follows the BVH order, so compare as sets.
+        // f32 power sums: shares agree to rounding (1e-5 absolute on shares ≥ 0.02).
         let any = expected.iter().any(|x| ((x / total) - pmf).abs() < 1e-5);
         assert!(any, "light {i}: pmf {pmf} matches no expected power share ({e})");
     }
@@ -166,6 +168,8 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
         let sg = geometry.surface(&hit);
         let pdf = lights.triangle_pdf(hit.triangle, p_ref, &sg);
         assert!(
+            // The MIS pdf is recomputed at the re-intersected point, whose f32 position
+            // differs from the sampled one by rounding; 1e-3 relative covers that.
             (pdf - ls.pdf).abs() <= 1e-3 * ls.pdf,
             "sample {k}: light-sample pdf {} vs triangle_pdf {pdf}",
             ls.pdf

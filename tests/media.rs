@@ -69,10 +69,12 @@ fn homogeneous_transmittance_is_closed_form() {
     let (m, se) = tr_stats(&s, o, d, 100.0, 4, 0);
     let want = (-0.5f64 * 10.0).exp();
     assert!(se == 0.0, "closed form must be deterministic");
+    // Closed form in f32 against f64: rounding only.
     assert!((m - want).abs() < 1e-5 * want.max(1e-30) + 1e-7, "T = {m}, want {want}");
     // Ending inside the box.
     let (m, _) = tr_stats(&s, o, d, 8.0, 1, 0);
     let want = (-0.5f64 * 3.0).exp();
+    // As above: f32 rounding of a closed form.
     assert!((m - want).abs() < 1e-5, "T = {m}, want {want}");
 }
 
@@ -98,7 +100,8 @@ fn height_fog_transmittance_matches_quadrature_for_near_horizontal_rays() {
         }
         let want = (-tau).exp();
         let (m, _) = tr_stats(&s, o, d, t_end, 1, 0);
-        // Quadrature error of the midpoint rule at 4e5 steps is far below 1e-5 relative.
+        // The midpoint rule at 4e5 steps is accurate far below 1e-5 relative; 1e-4 allows
+        // for the closed form's f32 evaluation over rays thousands of metres long.
         assert!((m - want).abs() <= 1e-4 * want + 1e-9, "o {o} d {d}: T = {m}, quadrature {want}");
     }
 }
@@ -125,7 +128,8 @@ fn ratio_tracking_through_a_constant_grid_matches_closed_form() {
         let near = a.min(b).max_element();
         let far = a.max(b).min_element();
         let want = (-(1.0f64 * 0.5) * (far - near) as f64).exp();
-        // 3 standard errors: the estimator is unbiased, so a mean further away is a bug.
+        // 3 standard errors (+1e-6 for f32 rounding of the path length): the estimator is
+        // unbiased, so a mean further away is a bug.
         assert!((m - want).abs() < 3.0 * se + 1e-6, "λ{k}: ratio tracking {m} ± {se}, want {want}");
         assert!(se > 0.0, "ratio tracking should be stochastic here");
     }

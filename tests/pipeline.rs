@@ -94,10 +94,9 @@ fn develop_system_post_processes_the_film() {
     let film = r.world().resource::<FilmBuffer>().0.to_linear_srgb();
     let img = r.world().resource::<DevelopedImage>();
     for (a, b) in film.iter().zip(&img.linear) {
-        assert!(
-            (*a * 0.5 - *b).abs().max_element() <= 1e-6 * a.max_element().max(1.0),
-            "{a} vs {b}"
-        );
+        // Halving is exact in floating point, and the film is resolved the same way
+        // twice, so the post-processed image must equal half the film bit for bit.
+        assert_eq!(*a * 0.5, *b, "post-process result differs from half the film");
     }
 }
 
