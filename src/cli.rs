@@ -46,6 +46,10 @@ pub struct RenderArgs {
     /// 0 = attenuation only, 1 = single scattering; default unbounded.
     #[arg(long = "max-volume-events")]
     pub max_volume_events: Option<u32>,
+    /// Turn off equiangular sampling towards point and spot lights in fog (distance
+    /// sampling alone; for comparisons).
+    #[arg(long = "no-equiangular")]
+    pub no_equiangular: bool,
     /// Tone map for the PNG: clamp, reinhard (or reinhard:WHITE), aces, khronos-neutral.
     #[arg(long = "tone-map")]
     pub tone_map: Option<String>,
@@ -190,6 +194,9 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
         }
         if let Some(v) = a.max_volume_events {
             s.max_volume_events = v;
+        }
+        if a.no_equiangular {
+            s.equiangular = false;
         }
         if let Some(v) = a.threads {
             s.threads = v;

@@ -30,6 +30,10 @@ pub struct RenderSettings {
     /// Most volume scattering events between two surface events (the seed paper's N):
     /// 0 = attenuation only, 1 = single scattering, `u32::MAX` = unbounded (default).
     pub max_volume_events: u32,
+    /// Sample distances towards point and spot lights equiangularly (Kulla & Fajardo 2012)
+    /// in addition to distance sampling, MIS-combined (default on; off leaves distance
+    /// sampling alone, for comparisons).
+    pub equiangular: bool,
     /// Keep a glTF directional light as a separate lamp even when a sky with a sun is used
     /// (by default the first directional light *is* the sun: it sets the sun's direction).
     pub keep_sun_lamp: bool,
@@ -59,6 +63,7 @@ impl Default for RenderSettings {
             spp: DEFAULT_SPP,
             max_depth: DEFAULT_MAX_DEPTH,
             max_volume_events: u32::MAX,
+            equiangular: true,
             keep_sun_lamp: false,
             sky_table: (crate::sky::SkyTable::DEFAULT_WIDTH, crate::sky::SkyTable::DEFAULT_HEIGHT),
             seed: 0,

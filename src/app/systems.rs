@@ -458,6 +458,7 @@ pub fn trace_pass(
     let path = PathSettings {
         max_depth: settings.max_depth,
         max_volume_events: settings.max_volume_events,
+        equiangular: settings.equiangular,
     };
     let first = progress.samples_done;
     let film = &mut film.0;

@@ -18,7 +18,7 @@
 //! The seed paper's budget `max_volume_events` (N) bounds the volume scattering events
 //! between two surface events: N = 0 renders attenuation only, N = 1 single scattering.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::accel::SceneGeometry;
 use crate::bsdf::Bsdf;
@@ -26,8 +26,8 @@ use crate::geometry::{Ray, spawn_ray, spawn_ray_between, spawn_ray_to};
 use crate::lights::{LightSet, ShadowTarget};
 use crate::material::{MaterialTable, SurfaceResponse};
 use crate::math::Frame;
-use crate::media::{MediaSet, PathMedia, PhaseFunction};
-use crate::sampling::{Pcg32, Sampler};
+use crate::media::{MediaSet, PathMedia, PhaseFunction, RaySegment};
+use crate::sampling::{Equiangular, Pcg32, Sampler};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
 /// Path depth from which Russian roulette may end paths.
@@ -57,6 +57,9 @@ pub struct PathSettings {
     pub max_depth: u32,
     /// Most volume scattering events between two surface events (`u32::MAX` = unbounded).
     pub max_volume_events: u32,
+    /// Equiangular sampling towards point and spot lights in analytic media, MIS-combined
+    /// with distance sampling (off: distance sampling alone).
+    pub equiangular: bool,
 }
 
 /// Per-thread counters (no atomics in the hot loop).
@@ -117,6 +120,7 @@ fn sample_direct<const MEDIA: bool>(
     wo: Vec3,
     scatter: Scatter<'_>,
     r_p: SampledSpectrum,
+    eq: Option<EquiangularMis<'_>>,
     lambda: &SampledWavelengths,
     sampler: &mut Sampler,
     stats: &mut PathStats,
@@ -173,7 +177,124 @@ fn sample_direct<const MEDIA: bool>(
     if !(denom > 0.0) {
         return SampledSpectrum::ZERO;
     }
-    f_hat * tr * ls.li / denom
+    let mut weight = 1.0;
+    if let (Some(eq), Some(pm), ShadowTarget::Point(q)) = (eq, media, ls.target) {
+        // This vertex came from distance sampling; equiangular sampling of the same
+        // segment could have produced it too (see `equiangular_direct`).
+        let (t0, t1) = eq.seg.hull();
+        let pdf_e = Equiangular::new(eq.seg.o, eq.seg.d, q, t0, t1).map_or(0.0, |e| e.pdf(eq.t));
+        if pdf_e > 0.0 {
+            let p_d = distance_density(pm, eq.seg, eq.r_u_pre, eq.t, eq.sigma_s);
+            weight = p_d / (p_d + pdf_e);
+        }
+    }
+    f_hat * tr * ls.li * (weight / denom)
+}
+
+/// What the MIS weight of a distance-sampled volume vertex needs when its segment also
+/// runs equiangular sampling.
+#[derive(Clone, Copy)]
+struct EquiangularMis<'s> {
+    /// The segment the vertex lies on.
+    seg: &'s RaySegment,
+    /// `r_u` at the segment's origin.
+    r_u_pre: SampledSpectrum,
+    /// The vertex's ray parameter on the segment, m.
+    t: f32,
+    /// σ_s of the medium chosen to scatter, m⁻¹.
+    sigma_s: SampledSpectrum,
+}
+
+/// Marginal density (m⁻¹) with which delta tracking scatters in the medium of scattering
+/// coefficient `sigma_s` at `t`: `T(0, t)·σ_s(t)` (null collisions integrated out), averaged
+/// over the hero-wavelength choices the way the path's `r_u` weights them.
+#[inline]
+fn distance_density(
+    pm: &PathMedia<'_>,
+    seg: &RaySegment,
+    r_u: SampledSpectrum,
+    t: f32,
+    sigma_s: SampledSpectrum,
+) -> f32 {
+    let avg = r_u.average();
+    if !(avg > 0.0) {
+        return 0.0;
+    }
+    (r_u * seg.transmittance(pm, t) * sigma_s).average() / avg
+}
+
+/// Equiangular sampling towards a point or spot light along one segment through analytic
+/// media (Kulla & Fajardo 2012), MIS-combined with distance sampling.
+///
+/// Both strategies estimate the single-scattered light of point lights along the segment:
+/// distance sampling by delta tracking to a scattering vertex and next-event estimation
+/// from it (`sample_direct`), this one by choosing `t` ∝ 1/r² towards a light chosen by the
+/// light sampler. Each multiplies its estimate by a balance weight that depends only on
+/// the light, `t` and the scattering medium — `p_E(t)/(p_E(t) + p_D(t))` here and
+/// `p_D/(p_D + p_E)` there, with `p_D = T(0,t)·σ_s(t)` the marginal tracking density
+/// ([`distance_density`]) — so the weights sum to one and the combination is unbiased for
+/// any null-collision history of the tracked path. `beta`, `r_u` are the path's state at the
+/// segment origin; the result is already MIS-normalised over wavelengths.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn equiangular_direct(
+    scene: &SceneView<'_>,
+    pm: &PathMedia<'_>,
+    seg: &RaySegment,
+    beta: SampledSpectrum,
+    r_u: SampledSpectrum,
+    rng: &mut Pcg32,
+    lambda: &SampledWavelengths,
+    sampler: &mut Sampler,
+    stats: &mut PathStats,
+) -> SampledSpectrum {
+    let u_select = sampler.next_1d();
+    let u_t = sampler.next_1d();
+    let Some((index, pmf)) = scene.lights.select(u_select) else { return SampledSpectrum::ZERO };
+    let Some(q) = scene.lights.position(index) else { return SampledSpectrum::ZERO };
+    let (t0, t1) = seg.hull();
+    let Some(eq) = Equiangular::new(seg.o, seg.d, q, t0, t1) else {
+        return SampledSpectrum::ZERO;
+    };
+    let (t, pdf_t) = eq.sample(u_t);
+    let avg = r_u.average();
+    if !(pdf_t > 0.0) || !(avg > 0.0) {
+        return SampledSpectrum::ZERO;
+    }
+    let mp = seg.point(pm, t);
+    if mp.sigma_s.is_black() {
+        return SampledSpectrum::ZERO;
+    }
+    let p = seg.o + seg.d * t;
+    let Some(ls) = scene.lights.sample_selected(
+        index,
+        pmf,
+        p,
+        Vec2::ZERO,
+        lambda,
+        scene.geometry,
+        scene.materials,
+    ) else {
+        return SampledSpectrum::ZERO;
+    };
+    if ls.li.is_black() {
+        return SampledSpectrum::ZERO;
+    }
+    let shadow = spawn_ray_to(p, Vec3::ZERO, ls.wi, q);
+    stats.rays += 1;
+    if !scene.geometry.unoccluded(&shadow) {
+        return SampledSpectrum::ZERO;
+    }
+    let (d, len) = metric(&shadow);
+    let tr_light = pm.transmittance(shadow.o, d, len, rng).tr;
+    let tr_cam = seg.transmittance(pm, t);
+    let wo = -seg.d;
+    let mut scattered = SampledSpectrum::ZERO;
+    for &(sigma_s, phase) in mp.scatterers() {
+        let p_d = (r_u * tr_cam * sigma_s).average() / avg;
+        scattered += sigma_s * (phase.eval(wo, ls.wi) * pdf_t / (pdf_t + p_d));
+    }
+    beta * tr_cam * scattered * tr_light * ls.li / (pmf * pdf_t * avg)
 }
 
 /// Radiance arriving along `ray` (unit direction) at the wavelengths `lambda`.
@@ -215,6 +336,24 @@ pub fn li<const MEDIA: bool>(
                 let mut scattered = false;
                 let mut terminated = false;
                 let wo = -ray.d;
+                let (seg_o, seg_d) = (ray.o, ray.d);
+                let r_u_pre = r_u;
+                // Equiangular sampling runs where a scattering vertex on this segment would
+                // be allowed (depth and volume budget) and the media have closed forms.
+                let eq_seg = if settings.equiangular
+                    && scene.lights.has_positional()
+                    && depth + 1 < max_depth
+                    && volume_events < settings.max_volume_events
+                {
+                    RaySegment::new(pm, seg_o, seg_d, t_hit)
+                } else {
+                    None
+                };
+                if let Some(seg) = &eq_seg {
+                    l += equiangular_direct(
+                        scene, pm, seg, beta, r_u, &mut rng, lambda, sampler, stats,
+                    );
+                }
                 let end = pm.sample_t_maj(
                     ray.o,
                     ray.d,
@@ -236,11 +375,23 @@ pub fn li<const MEDIA: bool>(
                                 terminated = true;
                                 return false;
                             }
-                            let pdf = t_maj[0] * mp.sigma_s[0];
-                            beta *= t_maj * mp.sigma_s / pdf;
-                            r_u *= t_maj * mp.sigma_s / pdf;
+                            // Pick the scattering medium by its hero-σ_s share; the
+                            // event's pdf is T_maj·σ_s,k at the hero wavelength.
+                            let (phase, sigma_s) = mp.choose_scatterer(rng.next_f32());
+                            let pdf = t_maj[0] * sigma_s[0];
+                            if !(pdf > 0.0) {
+                                terminated = true;
+                                return false;
+                            }
+                            beta *= t_maj * sigma_s / pdf;
+                            r_u *= t_maj * sigma_s / pdf;
                             if !beta.is_black() && !r_u.is_black() {
-                                let phase = mp.choose_phase(rng.next_f32());
+                                let eq = eq_seg.as_ref().map(|seg| EquiangularMis {
+                                    seg,
+                                    r_u_pre,
+                                    t: (p - seg_o).dot(seg_d),
+                                    sigma_s,
+                                });
                                 l += beta
                                     * sample_direct::<MEDIA>(
                                         scene,
@@ -250,6 +401,7 @@ pub fn li<const MEDIA: bool>(
                                         wo,
                                         Scatter::Volume { phase },
                                         r_u,
+                                        eq,
                                         lambda,
                                         sampler,
                                         stats,
@@ -356,6 +508,7 @@ pub fn li<const MEDIA: bool>(
                 wo,
                 scatter,
                 r_u,
+                None,
                 lambda,
                 sampler,
                 stats,

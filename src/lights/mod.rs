@@ -121,6 +121,7 @@ pub struct LightSet {
     sky: Option<Box<SkyLight>>,
     sky_index: Option<u32>,
     sun_index: Option<u32>,
+    has_positional: bool,
 }
 
 /// Film luminance of a spectrum-valued function, averaged over a fixed stratified set of
@@ -265,7 +266,18 @@ impl LightSet {
             Box::new(s)
         });
         let select = if lights.is_empty() { None } else { Some(Distribution1D::new(&power)) };
-        Self { lights, select, triangle_light, environment, sky, sky_index, sun_index }
+        let has_positional =
+            lights.iter().any(|l| matches!(l, Light::Point { .. } | Light::Spot { .. }));
+        Self {
+            lights,
+            select,
+            triangle_light,
+            environment,
+            sky,
+            sky_index,
+            sun_index,
+            has_positional,
+        }
     }
 
     /// The sky light, if any.
@@ -376,6 +388,38 @@ impl LightSet {
         materials: &MaterialTable,
     ) -> Option<LightSample> {
         let (index, pmf) = self.select(u_select)?;
+        self.sample_selected(index, pmf, p, u, lambda, geometry, materials)
+    }
+
+    /// Position of light `index` if it is a point or spot light (equiangular sampling).
+    #[inline]
+    pub fn position(&self, index: usize) -> Option<Vec3> {
+        match self.lights.get(index)? {
+            Light::Point { p, .. } | Light::Spot { p, .. } => Some(*p),
+            _ => None,
+        }
+    }
+
+    /// True when the scene has a point or spot light.
+    #[inline]
+    pub fn has_positional(&self) -> bool {
+        self.has_positional
+    }
+
+    /// Sample light `index`, already selected with probability `pmf`, for a shading point
+    /// at `p` (the second half of [`LightSet::sample`]).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn sample_selected(
+        &self,
+        index: usize,
+        pmf: f32,
+        p: Vec3,
+        u: Vec2,
+        lambda: &SampledWavelengths,
+        geometry: &SceneGeometry,
+        materials: &MaterialTable,
+    ) -> Option<LightSample> {
         match self.lights[index] {
             Light::Directional { w_light, irradiance } => Some(LightSample {
                 li: irradiance.sample(lambda),

@@ -9,6 +9,7 @@ pub mod height;
 pub mod majorant;
 mod medium;
 mod phase;
+mod segment;
 mod tracking;
 #[cfg(feature = "vdb")]
 pub mod vdb;
@@ -25,6 +26,7 @@ pub use medium::{
     SampledCoefficients,
 };
 pub use phase::*;
+pub use segment::RaySegment;
 pub use tracking::{
     MAX_MEDIA, MAX_TRACKING_STEPS, MediaSet, MediumPoint, PathMedia, TrackEnd, Transmittance,
 };

@@ -42,24 +42,63 @@ pub struct MediumPoint {
     /// Total scattering, m⁻¹.
     pub sigma_s: SampledSpectrum,
     n: usize,
-    /// Per present medium: hero-wavelength σ_s and phase, to choose the scatterer.
-    parts: [(f32, PhaseFunction); MAX_MEDIA],
+    /// Per present medium: its σ_s (m⁻¹, all wavelengths) and phase function.
+    parts: [(SampledSpectrum, PhaseFunction); MAX_MEDIA],
 }
 
 impl MediumPoint {
-    /// Choose the phase function of a scattering event by each medium's share of σ_s at
-    /// the hero wavelength (one uniform number).
+    /// No medium: all coefficients zero.
+    pub const EMPTY: Self = Self {
+        sigma_a: SampledSpectrum::ZERO,
+        sigma_s: SampledSpectrum::ZERO,
+        n: 0,
+        parts: [(SampledSpectrum::ZERO, PhaseFunction::Isotropic); MAX_MEDIA],
+    };
+
+    /// Add one medium's coefficients (already multiplied by its density).
     #[inline]
-    pub fn choose_phase(&self, u: f32) -> PhaseFunction {
-        let total: f32 = self.parts[..self.n].iter().map(|p| p.0).sum();
-        let mut x = u * total;
-        for &(s, ph) in &self.parts[..self.n] {
-            if x < s {
-                return ph;
-            }
-            x -= s;
+    pub(crate) fn add(
+        &mut self,
+        sigma_a: SampledSpectrum,
+        sigma_s: SampledSpectrum,
+        phase: PhaseFunction,
+    ) {
+        self.sigma_a += sigma_a;
+        self.sigma_s += sigma_s;
+        if self.n < MAX_MEDIA {
+            self.parts[self.n] = (sigma_s, phase);
+            self.n += 1;
         }
-        self.parts[..self.n].last().map_or(PhaseFunction::Isotropic, |p| p.1)
+    }
+
+    /// The scattering media present: each one's σ_s (m⁻¹) and phase function.
+    #[inline]
+    pub fn scatterers(&self) -> &[(SampledSpectrum, PhaseFunction)] {
+        &self.parts[..self.n]
+    }
+
+    /// Choose which medium scatters, by each medium's share of σ_s at the hero wavelength
+    /// (one uniform number): its phase function and its σ_s spectrum. Seed eq. 15 adds the
+    /// media's σ_s; the path throughput of a scattering event must then use the *chosen*
+    /// medium's σ_s over the pick probability, not the total — otherwise overlapping media
+    /// whose shares differ by wavelength (Rayleigh air in Mie haze) get a wrong hue.
+    #[inline]
+    pub fn choose_scatterer(&self, u: f32) -> (PhaseFunction, SampledSpectrum) {
+        let parts = self.scatterers();
+        let total: f32 = parts.iter().map(|p| p.0[0]).sum();
+        let mut x = u * total;
+        for &(s, ph) in parts {
+            if x < s[0] {
+                return (ph, s);
+            }
+            x -= s[0];
+        }
+        // Rounding left x ≥ the last share: take the last medium with a non-zero share.
+        parts
+            .iter()
+            .rev()
+            .find(|p| p.0[0] > 0.0)
+            .map_or((PhaseFunction::Isotropic, SampledSpectrum::ZERO), |p| (p.1, p.0))
     }
 }
 
@@ -169,16 +208,23 @@ impl<'a> Cursor<'a> {
     }
 }
 
-impl PathMedia<'_> {
+impl<'a> PathMedia<'a> {
+    /// The media this view samples.
+    #[inline]
+    pub fn set(&self) -> &'a MediaSet {
+        self.set
+    }
+
+    /// Medium `i`'s coefficients at the path's wavelengths (density 1).
+    #[inline]
+    pub fn coefficients(&self, i: usize) -> &SampledCoefficients {
+        &self.coeffs[i]
+    }
+
     /// Properties at world point `p` (tentative collision at ray parameter `t`).
     #[inline]
     fn point(&self, cursor: &Cursor<'_>, p: Vec3, t: f32) -> MediumPoint {
-        let mut mp = MediumPoint {
-            sigma_a: SampledSpectrum::ZERO,
-            sigma_s: SampledSpectrum::ZERO,
-            n: 0,
-            parts: [(0.0, PhaseFunction::Isotropic); MAX_MEDIA],
-        };
+        let mut mp = MediumPoint::EMPTY;
         for i in 0..cursor.n {
             let (t0, t1, _) = cursor.cur[i];
             if !(t0 <= t && t < t1) {
@@ -190,11 +236,7 @@ impl PathMedia<'_> {
                 continue;
             }
             let c = &self.coeffs[i];
-            mp.sigma_a += c.sigma_a * rho;
-            let s = c.sigma_s * rho;
-            mp.sigma_s += s;
-            mp.parts[mp.n] = (s[0], m.phase);
-            mp.n += 1;
+            mp.add(c.sigma_a * rho, c.sigma_s * rho, m.phase);
         }
         mp
     }
