@@ -43,6 +43,8 @@ pub struct Effects {
     pub media: Vec<MediumEffect>,
     /// Some medium coefficient depends on wavelength (spectral MIS matters).
     pub chromatic_media: bool,
+    /// Equiangular sampling towards point/spot lights is on (media analytic, lights present).
+    pub equiangular: bool,
     /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded).
     pub volume_budget: u32,
     /// The sky, described (None: no sky).
@@ -88,6 +90,12 @@ impl fmt::Display for Effects {
         if !self.media.is_empty() {
             if self.chromatic_media {
                 on.push("chromatic media (hero-wavelength spectral MIS)".into());
+            }
+            if self.equiangular {
+                on.push(
+                    "equiangular sampling towards point/spot lights (MIS with distance sampling)"
+                        .into(),
+                );
             }
             match self.volume_budget {
                 u32::MAX => on.push("volume scattering: unbounded".into()),

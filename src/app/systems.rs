@@ -84,20 +84,27 @@ pub fn build_geometry(
 
 /// Build: turn the scene's medium descriptions into trackable media.
 ///
-/// A medium bounded by a mesh that is also drawn as a surface (KHR_materials_volume glass)
-/// is skipped: surfaces are opaque until transmission is simulated, so no path can enter
-/// it, and tracking it would only cost time.
+/// A medium bounded by a mesh that is also drawn as an *opaque* surface is skipped: no path
+/// can enter it, and tracking it would only cost time. Transmissive boundaries
+/// (KHR_materials_volume glass) keep their interior medium.
 pub fn build_media_system(
     mut commands: Commands,
     media: Option<Res<SceneMedia>>,
     meshes: Query<&Mesh>,
+    materials: Option<Res<Materials>>,
     mut notes: ResMut<BuildNotes>,
     fit: Option<Res<FitMediaToScene>>,
     geometry: Res<Geometry>,
     camera: Res<ActiveCamera>,
 ) {
-    let drawn: std::collections::HashSet<*const crate::scene::MeshData> =
-        meshes.iter().map(|m| std::sync::Arc::as_ptr(&m.0)).collect();
+    let transmissive = |m: &crate::scene::MeshData| {
+        materials.as_ref().is_some_and(|t| t.0.get(m.material).transmission > 0.0)
+    };
+    let drawn: std::collections::HashSet<*const crate::scene::MeshData> = meshes
+        .iter()
+        .filter(|m| !transmissive(&m.0))
+        .map(|m| std::sync::Arc::as_ptr(&m.0))
+        .collect();
     let mut descs = media.map(|m| m.0.clone()).unwrap_or_default();
     if let Some(fit) = fit {
         let (lo, hi) = geometry.0.bounds;
@@ -125,9 +132,11 @@ pub fn build_media_system(
         }
     }
     descs.retain(|d| match &d.bounds {
-        crate::scene::BoundsDesc::Mesh { mesh, .. } if drawn.contains(&std::sync::Arc::as_ptr(mesh)) => {
+        crate::scene::BoundsDesc::Mesh { mesh, .. }
+            if drawn.contains(&std::sync::Arc::as_ptr(mesh)) =>
+        {
             notes.0.push(format!(
-                "medium '{}' skipped: its boundary is an opaque surface (transmission is not simulated yet)",
+                "medium '{}' skipped: its boundary is an opaque surface (no path can enter it)",
                 d.name
             ));
             false
@@ -419,6 +428,10 @@ pub fn finish_build(
             })
             .collect(),
         chromatic_media: media.0.is_chromatic(),
+        equiangular: settings.equiangular
+            && !media.0.is_empty()
+            && !media.0.has_grid()
+            && lights.0.has_positional(),
         volume_budget: settings.max_volume_events,
         sky: sky_info.and_then(|s| s.0.clone()),
     };

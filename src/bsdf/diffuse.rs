@@ -46,7 +46,7 @@ impl DiffuseBsdf {
         if !(pdf > 0.0) {
             return None;
         }
-        Some(BsdfSample { f: self.eval(wo, wi), wi, pdf })
+        Some(BsdfSample { f: self.eval(wo, wi), wi, pdf, specular: false })
     }
 }
 

@@ -219,7 +219,7 @@ impl MetalRoughBsdf {
         if !(pdf > 0.0) {
             return None;
         }
-        Some(BsdfSample { f: self.eval(wo, wi), wi, pdf })
+        Some(BsdfSample { f: self.eval(wo, wi), wi, pdf, specular: false })
     }
 }
 

@@ -7,9 +7,9 @@
 //! This module knows nothing about lights, media or the integrator; callers transform to and
 //! from world space with [`crate::math::Frame`].
 //!
-//! [`Bsdf`] is a closed enum dispatched by `match`; new lobes (dielectric/glass) are added as
-//! variants.
+//! [`Bsdf`] is a closed enum dispatched by `match`.
 
+mod dielectric;
 mod diffuse;
 pub mod fresnel;
 mod metal_rough;
@@ -19,6 +19,7 @@ use glam::{Vec2, Vec3};
 
 use crate::spectral::SampledSpectrum;
 
+pub use dielectric::{DielectricBsdf, SMOOTH_ALPHA};
 pub use diffuse::DiffuseBsdf;
 pub use fresnel::{f0_from_ior, fresnel_dielectric, fresnel_schlick, fresnel_schlick_scalar};
 pub use metal_rough::MetalRoughBsdf;
@@ -31,8 +32,12 @@ pub struct BsdfSample {
     pub f: SampledSpectrum,
     /// Sampled incident direction (local frame, unit, pointing away from the surface).
     pub wi: Vec3,
-    /// Solid-angle pdf of `wi` (sr⁻¹, > 0), identical for all wavelengths.
+    /// Solid-angle pdf of `wi` (sr⁻¹, > 0), identical for all wavelengths; for a delta lobe
+    /// (`specular`), the discrete probability of choosing it.
     pub pdf: f32,
+    /// A delta lobe (smooth mirror or refraction): no other strategy can produce `wi`, so it
+    /// gets no MIS; `f·|cos θi|/pdf` is its weight.
+    pub specular: bool,
 }
 
 /// Every BSDF the renderer knows (closed set; `match` dispatch, no `dyn`).
@@ -42,6 +47,53 @@ pub enum Bsdf {
     Diffuse(DiffuseBsdf),
     /// glTF 2.0 metallic-roughness (+ KHR_materials_specular / KHR_materials_ior).
     MetalRough(MetalRoughBsdf),
+    /// A dielectric interface (glass; KHR_materials_transmission = 1).
+    Dielectric(DielectricBsdf),
+    /// Partial transmission: `weight·dielectric + (1 − weight)·surface`.
+    Transmissive(TransmissiveBsdf),
+}
+
+/// glTF KHR_materials_transmission with a factor below 1 (or a metallic part): the
+/// transmission share `weight` is a dielectric interface, the rest the metallic-roughness
+/// BRDF. With `weight = t·(1 − m)` for transmission t and metallic m, and the surface's own
+/// metallic set to `m/(1 − weight)`, the mixture is exactly the glTF layering
+/// `m·metal + (1 − m)·[(1 − t)·dielectric BRDF + t·(dielectric BRDF + BTDF)]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TransmissiveBsdf {
+    /// The opaque part.
+    pub surface: MetalRoughBsdf,
+    /// The transmitting part.
+    pub dielectric: DielectricBsdf,
+    /// Share of the dielectric in (0, 1).
+    pub weight: f32,
+}
+
+impl TransmissiveBsdf {
+    #[inline]
+    fn eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
+        self.surface.eval(wo, wi) * (1.0 - self.weight) + self.dielectric.eval(wo, wi) * self.weight
+    }
+
+    #[inline]
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        (1.0 - self.weight) * self.surface.pdf(wo, wi) + self.weight * self.dielectric.pdf(wo, wi)
+    }
+
+    #[inline]
+    fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        let w = self.weight;
+        let bs = if u_lobe < w {
+            let bs = self.dielectric.sample(wo, u_lobe / w, u)?;
+            if bs.specular {
+                return Some(BsdfSample { f: bs.f * w, pdf: bs.pdf * w, ..bs });
+            }
+            bs
+        } else {
+            self.surface.sample(wo, ((u_lobe - w) / (1.0 - w)).min(1.0), u)?
+        };
+        let pdf = self.pdf(wo, bs.wi);
+        (pdf > 0.0).then(|| BsdfSample { f: self.eval(wo, bs.wi), wi: bs.wi, pdf, specular: false })
+    }
 }
 
 impl Bsdf {
@@ -51,6 +103,8 @@ impl Bsdf {
         match self {
             Bsdf::Diffuse(b) => b.eval(wo, wi),
             Bsdf::MetalRough(b) => b.eval(wo, wi),
+            Bsdf::Dielectric(b) => b.eval(wo, wi),
+            Bsdf::Transmissive(b) => b.eval(wo, wi),
         }
     }
 
@@ -60,6 +114,8 @@ impl Bsdf {
         match self {
             Bsdf::Diffuse(b) => b.pdf(wo, wi),
             Bsdf::MetalRough(b) => b.pdf(wo, wi),
+            Bsdf::Dielectric(b) => b.pdf(wo, wi),
+            Bsdf::Transmissive(b) => b.pdf(wo, wi),
         }
     }
 
@@ -70,7 +126,21 @@ impl Bsdf {
         match self {
             Bsdf::Diffuse(b) => b.sample(wo, u_lobe, u),
             Bsdf::MetalRough(b) => b.sample(wo, u_lobe, u),
+            Bsdf::Dielectric(b) => b.sample(wo, u_lobe, u),
+            Bsdf::Transmissive(b) => b.sample(wo, u_lobe, u),
         }
+    }
+
+    /// True when every lobe is a delta: next-event estimation cannot contribute.
+    #[inline]
+    pub fn is_delta(&self) -> bool {
+        matches!(self, Bsdf::Dielectric(b) if b.is_smooth())
+    }
+
+    /// True when the BSDF can transmit (scatter to the other side of the surface).
+    #[inline]
+    pub fn transmits(&self) -> bool {
+        matches!(self, Bsdf::Dielectric(_) | Bsdf::Transmissive(_))
     }
 }
 
@@ -106,6 +176,7 @@ mod tests {
             let direct = match b {
                 Bsdf::Diffuse(x) => (x.eval(wo, wi), x.pdf(wo, wi)),
                 Bsdf::MetalRough(x) => (x.eval(wo, wi), x.pdf(wo, wi)),
+                _ => unreachable!("only the two opaque variants are listed"),
             };
             assert_eq!((b.eval(wo, wi), b.pdf(wo, wi)), direct, "{name} forwarding");
             let s = b.sample(wo, 0.3, Vec2::new(0.2, 0.7));

@@ -84,12 +84,10 @@ impl Scatter<'_> {
     fn eval(&self, wo: Vec3, wi: Vec3) -> (SampledSpectrum, f32) {
         match *self {
             Scatter::Surface { bsdf, frame, ng, .. } => {
-                // Light leaking through the geometric surface is rejected even if the
-                // shading normal accepts it.
-                if wi.dot(ng) * wo.dot(ng) <= 0.0 {
+                let (wo_l, wi_l) = (frame.to_local(wo), frame.to_local(wi));
+                if !same_side_consistent(wo, wi, ng, wo_l, wi_l) {
                     return (SampledSpectrum::ZERO, 0.0);
                 }
-                let (wo_l, wi_l) = (frame.to_local(wo), frame.to_local(wi));
                 (bsdf.eval(wo_l, wi_l) * wi_l.z.abs(), bsdf.pdf(wo_l, wi_l))
             }
             Scatter::Volume { phase } => {
@@ -98,6 +96,17 @@ impl Scatter<'_> {
             }
         }
     }
+}
+
+/// Whether reflection vs transmission agrees between the geometric normal `ng` (world
+/// `wo`, `wi`) and the shading frame (local `wo_l`, `wi_l`). Where they disagree, light
+/// would leak through the geometric surface (or be reflected by a transmitting one) because
+/// of an interpolated or mapped normal: such pairs get no contribution.
+#[inline]
+fn same_side_consistent(wo: Vec3, wi: Vec3, ng: Vec3, wo_l: Vec3, wi_l: Vec3) -> bool {
+    let geo = wi.dot(ng) * wo.dot(ng);
+    let shading = wi_l.z * wo_l.z;
+    geo != 0.0 && (geo > 0.0) == (shading > 0.0)
 }
 
 /// A shadow ray's unit direction and length (m) from its parametric form.
@@ -499,20 +508,22 @@ pub fn li<const MEDIA: bool>(
 
         let scatter =
             Scatter::Surface { bsdf: &sp.bsdf, frame: &sp.frame, ng: sg.ng, p_error: sg.p_error };
-        l += beta
-            * sample_direct::<MEDIA>(
-                scene,
-                media.as_ref(),
-                &mut rng,
-                sg.p,
-                wo,
-                scatter,
-                r_u,
-                None,
-                lambda,
-                sampler,
-                stats,
-            );
+        if !sp.bsdf.is_delta() {
+            l += beta
+                * sample_direct::<MEDIA>(
+                    scene,
+                    media.as_ref(),
+                    &mut rng,
+                    sg.p,
+                    wo,
+                    scatter,
+                    r_u,
+                    None,
+                    lambda,
+                    sampler,
+                    stats,
+                );
+        }
 
         // BSDF sampling.
         let wo_local = sp.frame.to_local(wo);
@@ -523,9 +534,9 @@ pub fn li<const MEDIA: bool>(
             break;
         }
         let wi = sp.frame.from_local(bs.wi);
-        if wi.dot(sg.ng) * wo.dot(sg.ng) <= 0.0 {
-            // The shading normal sent the path through the surface; an opaque reflector
-            // cannot transmit.
+        if !same_side_consistent(wo, wi, sg.ng, wo_local, bs.wi) {
+            // The shading normal sent the path to the other side of the geometric surface
+            // than the BSDF meant (through an opaque reflector, or back off a refraction).
             break;
         }
         beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
@@ -533,7 +544,8 @@ pub fn li<const MEDIA: bool>(
         if !beta.is_finite() {
             break;
         }
-        specular = false;
+        // After a delta lobe, emitters hit next get full weight (no other strategy).
+        specular = bs.specular;
         prev_p = sg.p;
         ray = spawn_ray(sg.p, sg.p_error, sg.ng, wi);
 

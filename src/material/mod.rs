@@ -9,7 +9,7 @@
 use glam::{Vec2, Vec3, Vec4};
 
 use crate::accel::SurfaceGeometry;
-use crate::bsdf::{Bsdf, DiffuseBsdf, MetalRoughBsdf};
+use crate::bsdf::{Bsdf, DielectricBsdf, DiffuseBsdf, MetalRoughBsdf, TransmissiveBsdf};
 use crate::math::Frame;
 use crate::scene::{AlphaMode, Material, Texture, TextureRef};
 use crate::spectral::{
@@ -242,7 +242,38 @@ impl MaterialTable {
             metallic *= t.z;
         }
         let base_spec = RgbAlbedoSpectrum::new(rgb).sample(lambda);
-        let bsdf = if metallic <= 0.0 && m.specular_factor <= 0.0 {
+        let transmission = m.transmission.clamp(0.0, 1.0) * (1.0 - metallic.clamp(0.0, 1.0));
+        let bsdf = if transmission > 0.0 {
+            // KHR_materials_transmission: a dielectric interface tinted by the base colour.
+            // `front` tells which side of the (closed, outward-wound) mesh the ray is on: the
+            // frame faces `wo`, so the relative IOR is inside/outside entering, its inverse
+            // leaving. Without KHR_materials_volume (or with thickness 0) glTF makes the
+            // surface thin-walled: no refraction of the ray direction.
+            let roughness = roughness.clamp(0.0, 1.0);
+            let ior = if m.ior > 0.0 && m.ior.is_finite() { m.ior } else { 1.5 };
+            let eta = if front { ior } else { 1.0 / ior };
+            let thin = m.volume.is_none_or(|v| !(v.thickness > 0.0));
+            let dielectric = DielectricBsdf::new(eta, roughness * roughness, base_spec, thin);
+            if transmission >= 1.0 - 1e-6 {
+                Bsdf::Dielectric(dielectric)
+            } else {
+                Bsdf::Transmissive(TransmissiveBsdf {
+                    surface: MetalRoughBsdf {
+                        base_color: base_spec,
+                        metallic: (metallic.clamp(0.0, 1.0) / (1.0 - transmission)).min(1.0),
+                        alpha: roughness * roughness,
+                        specular: m.specular_factor.clamp(0.0, 1.0),
+                        specular_color: self.prepared
+                            [(sg.material as usize).min(self.prepared.len() - 1)]
+                        .specular_color
+                        .sample(lambda),
+                        ior: m.ior,
+                    },
+                    dielectric,
+                    weight: transmission,
+                })
+            }
+        } else if metallic <= 0.0 && m.specular_factor <= 0.0 {
             // Blender exports "Specular IOR level 0" this way: a pure Lambertian surface.
             Bsdf::Diffuse(DiffuseBsdf { reflectance: base_spec })
         } else {

@@ -40,8 +40,7 @@
 //! - KHR_materials_volume on a material with transmission > 0 and a finite
 //!   attenuationDistance adds an absorbing medium (σ_a = −ln(attenuationColor) /
 //!   attenuationDistance per RGB channel, σ_s = 0, isotropic) bounded by each mesh using it;
-//!   the mesh stays a drawn surface (the glass boundary). The interior only shows once the
-//!   integrator simulates transmission.
+//!   the mesh stays a drawn surface (the refracting glass boundary).
 
 use super::error::{SceneError, SceneErrorKind as K};
 use super::medium::{

@@ -106,7 +106,8 @@ pub struct Material {
     pub transmission: f32,
     /// KHR_materials_unlit: emit base colour, no lighting.
     pub unlit: bool,
-    /// KHR_materials_volume, if present (parsed for later; not yet rendered).
+    /// KHR_materials_volume, if present (with transmission: an absorbing interior medium,
+    /// and a thick, refracting surface instead of a thin-walled one).
     pub volume: Option<VolumeDesc>,
 }
 
