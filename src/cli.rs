@@ -346,6 +346,9 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
         unique_meshes,
         l.triangle_count()
     );
+    if !l.shapes.is_empty() {
+        println!("analytic shapes: {}", l.shapes.len());
+    }
     println!("materials: {}", l.materials.len());
     for m in &l.materials {
         let mut tags = Vec::new();
@@ -420,9 +423,11 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     println!("camera: {}", w.resource::<ActiveCamera>().0.source);
     let g = &w.resource::<Geometry>().0;
     println!(
-        "BVH: {} triangles (after dropping degenerate ones), built in {:.3} s",
+        "BVH: {} triangles (after dropping degenerate ones) and {} analytic shapes, built in {:.3} s; {} infinite planes outside it",
         g.triangle_count(),
-        g.build_time.as_secs_f64()
+        g.shape_count() - g.plane_count(),
+        g.build_time.as_secs_f64(),
+        g.plane_count()
     );
     let _ = w.resource::<Materials>();
     let _ = w.resource::<LoadReport>();

@@ -166,12 +166,12 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
             .intersect(&brume::geometry::Ray::new(p_ref, ls.wi))
             .expect("wi must hit the emitter");
         let sg = geometry.surface(&hit);
-        let pdf = lights.triangle_pdf(hit.triangle, p_ref, &sg);
+        let pdf = lights.emitter_pdf(hit.prim, p_ref, &sg);
         assert!(
             // The MIS pdf is recomputed at the re-intersected point, whose f32 position
             // differs from the sampled one by rounding; 1e-3 relative covers that.
             (pdf - ls.pdf).abs() <= 1e-3 * ls.pdf,
-            "sample {k}: light-sample pdf {} vs triangle_pdf {pdf}",
+            "sample {k}: light-sample pdf {} vs emitter_pdf {pdf}",
             ls.pdf
         );
         assert!(!ls.delta);

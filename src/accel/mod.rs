@@ -1,10 +1,13 @@
-//! Acceleration structure: all triangles of the scene in world space, packed in BVH
-//! order, with an obvhs compressed-wide BVH (CWBVH) over them.
+//! Acceleration structure: all triangles and bounded analytic shapes of the scene in world
+//! space, packed in BVH order, with one obvhs compressed-wide BVH (CWBVH) over them; the
+//! leaf test is a closure that matches on the primitive kind (watertight triangle test or
+//! the shape's own test). Infinite planes have no bounding box, so they stay outside the
+//! BVH and are tested on every ray.
 //!
-//! This module knows nothing about ECS: [`SceneGeometry::build`] takes mesh placements
-//! and returns the packed structure; `app` wraps it as a resource. Per-ray code touches
-//! only flat arrays: no indirection through `primitive_indices` at hit time, because the
-//! triangles are reordered into the BVH's leaf order after the build.
+//! This module knows nothing about ECS: [`SceneGeometry::build_scene`] takes mesh and shape
+//! placements and returns the packed structure; `app` wraps it as a resource. Per-ray code
+//! touches only flat arrays: no indirection through `primitive_indices` at hit time, because
+//! the primitives are reordered into the BVH's leaf order after the build.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -12,70 +15,103 @@ use std::time::Duration;
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 use obvhs::{
     BvhBuildParams,
-    cwbvh::{CwBvh, builder::build_cwbvh_from_tris},
+    aabb::Aabb,
+    cwbvh::{
+        CwBvh,
+        builder::{build_cwbvh, build_cwbvh_from_tris},
+    },
     ray::{Ray as BvhRay, RayHit},
     triangle::Triangle,
 };
 
-use crate::geometry::{Ray, ShearedRay, barycentric_point_error};
-use crate::scene::MeshData;
+use crate::geometry::{
+    Cuboid, Disc, HeightField, Plane, Ray, RigidFrame, Shape, ShearedRay, Sphere,
+    barycentric_point_error,
+};
+use crate::scene::{MeshData, ShapeInstance, ShapeKind};
 
-/// Per-triangle data, in BVH order.
+/// `TriangleRecord::v[0]` of a primitive that is an analytic shape (`v[1]` is its index
+/// into the shape table).
+const SHAPE_TAG: u32 = u32::MAX;
+
+/// Per-primitive data, in BVH order (then the unbounded planes).
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleRecord {
-    /// Indices into the global per-vertex arrays, front face counter-clockwise.
+    /// Indices into the global per-vertex arrays, front face counter-clockwise; for an
+    /// analytic shape `[u32::MAX, shape index, 0]`.
     pub v: [u32; 3],
     /// Material index.
     pub material: u32,
 }
 
-/// A closest hit on the scene's triangles.
+/// What a primitive is.
+#[derive(Clone, Copy, Debug)]
+pub enum Prim<'a> {
+    /// A triangle with its world-space vertices.
+    Triangle([Vec3; 3]),
+    /// An analytic shape.
+    Shape(&'a Shape),
+}
+
+/// A closest hit on the scene's primitives.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceHit {
     /// Ray parameter.
     pub t: f32,
-    /// Triangle index (BVH order; indexes [`SceneGeometry::triangles`]).
-    pub triangle: u32,
-    /// Barycentric weights of the triangle's three vertices.
+    /// Primitive index (indexes [`SceneGeometry::prim`]).
+    pub prim: u32,
+    /// Triangle: barycentric weights of its three vertices; shape: the local hit point.
     pub b: [f32; 3],
 }
 
-/// Geometry of a hit point, interpolated from the triangle.
+/// Geometry of a hit point, interpolated from the triangle or evaluated on the shape.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceGeometry {
     /// World position, m.
     pub p: Vec3,
     /// Absolute error bound of `p`, per axis.
     pub p_error: Vec3,
-    /// Unit geometric normal (front side by winding).
+    /// Unit geometric normal (front side by winding; outward for closed shapes).
     pub ng: Vec3,
     /// Unit interpolated shading normal (same hemisphere as `ng`).
     pub ns: Vec3,
-    /// Interpolated tangent (xyz) and handedness (w); zero when the mesh has none.
+    /// Interpolated tangent (xyz) and handedness (w); zero when the mesh has none (and for
+    /// analytic shapes, whose `dpdu` is the tangent).
     pub tangent: Vec4,
     /// Texture coordinates.
     pub uv: Vec2,
-    /// ∂p/∂u from the triangle's UV mapping (a tangent for normal maps when the mesh has
-    /// none); an arbitrary tangent when the UVs are degenerate.
+    /// ∂p/∂u from the triangle's UV mapping or the shape's parameterisation (a tangent for
+    /// normal maps when the mesh has none); an arbitrary tangent when the UVs are
+    /// degenerate.
     pub dpdu: Vec3,
-    /// Triangle area, m².
+    /// Area of the primitive, m² (∞ for a plane).
     pub area: f32,
     /// Material index.
     pub material: u32,
 }
 
-/// All scene triangles, world space, in BVH order.
+/// All scene primitives, world space: triangles and bounded shapes in one BVH (BVH order),
+/// infinite planes outside it (tested on every ray; they have no bounding box).
 #[derive(Debug, Default)]
 pub struct SceneGeometry {
     bvh: Option<CwBvh>,
-    /// World-space triangle vertices, BVH order.
+    /// World-space triangle vertices, BVH order (unused entries for shape leaves).
     positions: Vec<[Vec3; 3]>,
-    /// Triangle records, BVH order.
-    pub triangles: Vec<TriangleRecord>,
+    /// Primitive records: BVH leaves in BVH order, then the planes.
+    triangles: Vec<TriangleRecord>,
+    /// Analytic shapes.
+    shapes: Vec<Shape>,
+    /// (primitive index, shape index) of each infinite plane.
+    planes: Vec<(u32, u32)>,
+    /// True when the BVH holds shapes as well as triangles (the leaf test then checks the
+    /// primitive's kind; triangle-only scenes skip that load).
+    mixed: bool,
+    triangle_count: usize,
     normals: Vec<Vec3>,
     uvs: Vec<Vec2>,
     tangents: Vec<Vec4>,
-    /// Scene bounds (min, max); empty scene: (∞, −∞).
+    /// Bounds (min, max) of the bounded primitives (planes are infinite and left out, so
+    /// camera framing and fitted fog ignore them); none: (∞, −∞).
     pub bounds: (Vec3, Vec3),
     /// Time spent building the BVH.
     pub build_time: Duration,
@@ -90,10 +126,49 @@ pub struct Placement {
     pub transform: Mat4,
 }
 
+/// The renderer's form of an analytic primitive: the transform is split into a rigid frame
+/// and the scale folded into the shape's size (see [`ShapeInstance::transform`]).
+pub fn shape_from_instance(inst: &ShapeInstance) -> Shape {
+    let (scale, rot, origin) = inst.transform.to_scale_rotation_translation();
+    let scale = scale.abs();
+    let frame = RigidFrame::new(origin, Mat3::from_quat(rot));
+    let uv_scale = inst.uv_scale;
+    match inst.kind {
+        ShapeKind::Sphere { radius } => {
+            Shape::Sphere(Sphere { frame, radius: radius * scale.max_element(), uv_scale })
+        }
+        ShapeKind::Plane => Shape::Plane(Plane { frame, uv_scale }),
+        ShapeKind::Disc { radius } => {
+            Shape::Disc(Disc { frame, radius: radius * scale.x.max(scale.z), uv_scale })
+        }
+        ShapeKind::Box { size } => {
+            Shape::Cuboid(Cuboid { frame, half: 0.5 * size * scale, uv_scale })
+        }
+        ShapeKind::HeightField { ref map, size, height_scale } => {
+            // Axis-aligned: the rotation is ignored (the scene file rejects one).
+            let world = size * Vec2::new(scale.x, scale.z);
+            let k = height_scale * scale.y;
+            let heights = map.samples.iter().map(|&h| h * k + origin.y).collect();
+            let corner = Vec2::new(origin.x, origin.z) - 0.5 * world;
+            match HeightField::new(map.nx, map.nz, heights, corner, world, uv_scale) {
+                Some(hf) => Shape::HeightField(Arc::new(hf)),
+                // An unusable grid becomes a zero-size sphere, dropped as degenerate.
+                None => Shape::Sphere(Sphere { frame, radius: 0.0, uv_scale }),
+            }
+        }
+    }
+}
+
 impl SceneGeometry {
-    /// Pack and build. Degenerate (zero-area) triangles are dropped here: they can never be
-    /// hit and would only waste BVH nodes.
+    /// Pack and build triangles only (see [`SceneGeometry::build_scene`]).
     pub fn build(placements: &[Placement]) -> Self {
+        Self::build_scene(placements, &[])
+    }
+
+    /// Pack and build triangles and analytic shapes. Degenerate (zero-area) triangles and
+    /// zero-size shapes are dropped here: they can never be hit and would only waste BVH
+    /// nodes.
+    pub fn build_scene(placements: &[Placement], shape_instances: &[ShapeInstance]) -> Self {
         let total_vertices: usize = placements.iter().map(|p| p.mesh.positions.len()).sum();
         let total_tris: usize = placements.iter().map(|p| p.mesh.triangle_count()).sum();
         let mut normals = Vec::with_capacity(total_vertices);
@@ -112,8 +187,6 @@ impl SceneGeometry {
             let flip = xf.determinant() < 0.0;
             for (i, &p) in m.positions.iter().enumerate() {
                 let wp = xf.transform_point3(p);
-                lo = lo.min(wp);
-                hi = hi.max(wp);
                 world_pos.push(wp);
                 let n = m.normals.get(i).copied().unwrap_or(Vec3::ZERO);
                 normals.push((normal_xf * n).normalize_or_zero());
@@ -136,16 +209,47 @@ impl SceneGeometry {
                 if !(area2 > 0.0) || !area2.is_finite() {
                     continue;
                 }
+                for p in [p0, p1, p2] {
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                }
                 records.push(TriangleRecord { v: [a, b, c], material: m.material });
                 tris.push(Triangle { v0: p0.into(), v1: p1.into(), v2: p2.into() });
             }
         }
 
+        // Shapes: bounded ones go into the BVH after the triangles, planes stay outside.
+        let mut shapes = Vec::new();
+        let mut bounded: Vec<(u32, Aabb)> = Vec::new();
+        let mut plane_shapes = Vec::new();
+        let mut shape_material = Vec::new();
+        for inst in shape_instances {
+            let shape = shape_from_instance(inst);
+            if shape.is_degenerate() {
+                continue;
+            }
+            let idx = shapes.len() as u32;
+            match shape.bounds() {
+                Some((a, b)) => {
+                    lo = lo.min(a);
+                    hi = hi.max(b);
+                    bounded.push((idx, Aabb::new(a.into(), b.into())));
+                }
+                None => plane_shapes.push(idx),
+            }
+            shapes.push(shape);
+            shape_material.push(inst.material);
+        }
+        let triangle_count = tris.len();
+        let shape_record =
+            |i: u32| TriangleRecord { v: [SHAPE_TAG, i, 0], material: shape_material[i as usize] };
+
         let mut build_time = Duration::default();
-        let (bvh, positions, triangles) = if tris.is_empty() {
+        let params = BvhBuildParams::medium_build();
+        let (bvh, mut positions, mut triangles) = if tris.is_empty() && bounded.is_empty() {
             (None, Vec::new(), Vec::new())
-        } else {
-            let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut build_time);
+        } else if bounded.is_empty() {
+            let bvh = build_cwbvh_from_tris(&tris, params, &mut build_time);
             let positions: Vec<[Vec3; 3]> = bvh
                 .primitive_indices
                 .iter()
@@ -156,21 +260,118 @@ impl SceneGeometry {
                 .collect();
             let triangles = bvh.primitive_indices.iter().map(|&i| records[i as usize]).collect();
             (Some(bvh), positions, triangles)
+        } else {
+            let mut aabbs: Vec<Aabb> = tris.iter().map(|t| t.aabb()).collect();
+            aabbs.extend(bounded.iter().map(|&(_, b)| b));
+            let bvh = build_cwbvh(&aabbs, params, &mut build_time);
+            let n = tris.len();
+            let mut positions = Vec::with_capacity(bvh.primitive_indices.len());
+            let mut triangles = Vec::with_capacity(bvh.primitive_indices.len());
+            for &i in &bvh.primitive_indices {
+                let i = i as usize;
+                if i < n {
+                    let t = &tris[i];
+                    positions.push([t.v0.into(), t.v1.into(), t.v2.into()]);
+                    triangles.push(records[i]);
+                } else {
+                    positions.push([Vec3::NAN; 3]);
+                    triangles.push(shape_record(bounded[i - n].0));
+                }
+            }
+            (Some(bvh), positions, triangles)
         };
-        Self { bvh, positions, triangles, normals, uvs, tangents, bounds: (lo, hi), build_time }
+        let mut planes = Vec::with_capacity(plane_shapes.len());
+        for idx in plane_shapes {
+            planes.push((triangles.len() as u32, idx));
+            positions.push([Vec3::NAN; 3]);
+            triangles.push(shape_record(idx));
+        }
+        Self {
+            bvh,
+            positions,
+            triangles,
+            mixed: !bounded.is_empty(),
+            shapes,
+            planes,
+            triangle_count,
+            normals,
+            uvs,
+            tangents,
+            bounds: (lo, hi),
+            build_time,
+        }
     }
 
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
+        self.triangle_count
+    }
+
+    /// Number of analytic shapes (planes included).
+    pub fn shape_count(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// Number of infinite planes.
+    pub fn plane_count(&self) -> usize {
+        self.planes.len()
+    }
+
+    /// Bytes of the packed per-ray data, from element counts: triangle vertices and records,
+    /// per-vertex shading attributes, BVH nodes and leaf indices, shapes (height-field
+    /// samples and quadtrees included).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let bvh = self.bvh.as_ref().map_or(0, |b| {
+            b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                + b.primitive_indices.len() * size_of::<u32>()
+        });
+        let shapes: usize = self
+            .shapes
+            .iter()
+            .map(|s| match s {
+                Shape::HeightField(h) => h.memory_bytes(),
+                _ => 0,
+            })
+            .sum();
+        self.positions.len() * size_of::<[Vec3; 3]>()
+            + self.triangles.len() * size_of::<TriangleRecord>()
+            + self.normals.len() * size_of::<Vec3>()
+            + self.uvs.len() * size_of::<Vec2>()
+            + self.tangents.len() * size_of::<Vec4>()
+            + self.shapes.len() * size_of::<Shape>()
+            + bvh
+            + shapes
+    }
+
+    /// Number of primitives (triangles and shapes); primitive indices are below this.
+    pub fn prim_count(&self) -> usize {
         self.triangles.len()
     }
 
-    /// True when the scene has no triangles.
+    /// True when the scene has no primitive.
     pub fn is_empty(&self) -> bool {
         self.triangles.is_empty()
     }
 
-    /// World-space vertices of triangle `i` (BVH order).
+    /// Primitive `i`.
+    #[inline]
+    pub fn prim(&self, i: u32) -> Prim<'_> {
+        let rec = &self.triangles[i as usize];
+        if rec.v[0] == SHAPE_TAG {
+            Prim::Shape(&self.shapes[rec.v[1] as usize])
+        } else {
+            Prim::Triangle(self.positions[i as usize])
+        }
+    }
+
+    /// Material of primitive `i`.
+    #[inline]
+    pub fn prim_material(&self, i: u32) -> u32 {
+        self.triangles[i as usize].material
+    }
+
+    /// World-space vertices of triangle `i` (a triangle primitive index).
     #[inline]
     pub fn triangle_positions(&self, i: u32) -> [Vec3; 3] {
         self.positions[i as usize]
@@ -179,41 +380,123 @@ impl SceneGeometry {
     /// Closest hit along `ray` with `0 < t < ray.t_max`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SurfaceHit> {
-        let bvh = self.bvh.as_ref()?;
-        let (sheared, bray) = prepare_ray(ray);
+        let (sheared, mut bray) = prepare_ray(ray);
+        let d = Vec3::from(bray.direction);
+        let mut best = None;
+        for &(prim, si) in &self.planes {
+            if let Some(h) = self.shapes[si as usize].intersect(ray.o, d, bray.tmax) {
+                bray.tmax = h.t;
+                best = Some(SurfaceHit { t: h.t, prim, b: h.local.to_array() });
+            }
+        }
+        let Some(bvh) = self.bvh.as_ref() else { return best };
         let mut hit = RayHit::none();
         let mut best_b = [0.0f32; 3];
-        let found = bvh.ray_traverse(bray, &mut hit, |r, id| {
-            let [v0, v1, v2] = self.positions[id];
-            match sheared.intersect(v0, v1, v2, r.tmax) {
-                Some(h) => {
-                    best_b = h.b;
-                    h.t
-                }
-                None => f32::INFINITY,
-            }
-        });
         // `best_b` is written for every accepted candidate; the traversal only ever
         // accepts a candidate closer than the current best, so the last write is the
         // closest hit.
-        found.then_some(SurfaceHit { t: hit.t, triangle: hit.primitive_id, b: best_b })
+        let found = if self.mixed {
+            bvh.ray_traverse(bray, &mut hit, |r, id| {
+                let rec = &self.triangles[id];
+                if rec.v[0] == SHAPE_TAG {
+                    match self.shapes[rec.v[1] as usize].intersect(ray.o, d, r.tmax) {
+                        Some(h) => {
+                            best_b = h.local.to_array();
+                            h.t
+                        }
+                        None => f32::INFINITY,
+                    }
+                } else {
+                    let [v0, v1, v2] = self.positions[id];
+                    match sheared.intersect(v0, v1, v2, r.tmax) {
+                        Some(h) => {
+                            best_b = h.b;
+                            h.t
+                        }
+                        None => f32::INFINITY,
+                    }
+                }
+            })
+        } else {
+            bvh.ray_traverse(bray, &mut hit, |r, id| {
+                let [v0, v1, v2] = self.positions[id];
+                match sheared.intersect(v0, v1, v2, r.tmax) {
+                    Some(h) => {
+                        best_b = h.b;
+                        h.t
+                    }
+                    None => f32::INFINITY,
+                }
+            })
+        };
+        if found { Some(SurfaceHit { t: hit.t, prim: hit.primitive_id, b: best_b }) } else { best }
     }
 
     /// True when nothing blocks `ray` over `0 < t < ray.t_max`.
     #[inline]
     pub fn unoccluded(&self, ray: &Ray) -> bool {
-        let Some(bvh) = self.bvh.as_ref() else { return true };
         let (sheared, bray) = prepare_ray(ray);
-        bvh.ray_traverse_miss(bray, |r, id| {
-            let [v0, v1, v2] = self.positions[id];
-            sheared.intersect(v0, v1, v2, r.tmax).map_or(f32::INFINITY, |h| h.t)
-        })
+        let d = Vec3::from(bray.direction);
+        for &(_, si) in &self.planes {
+            if self.shapes[si as usize].intersect(ray.o, d, ray.t_max).is_some() {
+                return false;
+            }
+        }
+        let Some(bvh) = self.bvh.as_ref() else { return true };
+        if self.mixed {
+            bvh.ray_traverse_miss(bray, |r, id| {
+                let rec = &self.triangles[id];
+                if rec.v[0] == SHAPE_TAG {
+                    self.shapes[rec.v[1] as usize]
+                        .intersect(ray.o, d, r.tmax)
+                        .map_or(f32::INFINITY, |h| h.t)
+                } else {
+                    let [v0, v1, v2] = self.positions[id];
+                    sheared.intersect(v0, v1, v2, r.tmax).map_or(f32::INFINITY, |h| h.t)
+                }
+            })
+        } else {
+            bvh.ray_traverse_miss(bray, |r, id| {
+                let [v0, v1, v2] = self.positions[id];
+                sheared.intersect(v0, v1, v2, r.tmax).map_or(f32::INFINITY, |h| h.t)
+            })
+        }
     }
 
-    /// Interpolated geometry at a hit.
+    /// Geometry at a hit.
     #[inline]
     pub fn surface(&self, hit: &SurfaceHit) -> SurfaceGeometry {
-        self.surface_at(hit.triangle, hit.b)
+        let rec = &self.triangles[hit.prim as usize];
+        if rec.v[0] == SHAPE_TAG {
+            self.shape_surface(hit.prim, Vec3::from_array(hit.b))
+        } else {
+            self.surface_at(hit.prim, hit.b)
+        }
+    }
+
+    /// Geometry of shape primitive `prim` at its local point `local` (as in
+    /// [`SurfaceHit::b`]).
+    #[inline]
+    pub fn shape_surface(&self, prim: u32, local: Vec3) -> SurfaceGeometry {
+        let rec = self.triangles[prim as usize];
+        let shape = &self.shapes[rec.v[1] as usize];
+        let s = shape.surface(local);
+        let dpdu = if s.dpdu.is_finite() && s.dpdu.length_squared() > 0.0 {
+            s.dpdu
+        } else {
+            crate::math::Frame::from_z(s.n).x
+        };
+        SurfaceGeometry {
+            p: s.p,
+            p_error: s.p_error,
+            ng: s.n,
+            ns: if s.ns.dot(s.n) < 0.0 { -s.ns } else { s.ns },
+            tangent: Vec4::ZERO,
+            uv: s.uv,
+            dpdu,
+            area: shape.area(),
+            material: rec.material,
+        }
     }
 
     /// Interpolated geometry at barycentrics `b` of triangle `tri`.

@@ -14,13 +14,17 @@ use crate::lights::LightSet;
 use crate::material::MaterialTable;
 use crate::media::MediaSet;
 use crate::scene::{
-    CameraDesc, Light, LoadedScene, Material, MediumDesc, MeshData, SceneInfo, SkyDesc, SunDesc,
-    Texture,
+    CameraDesc, Light, LoadedScene, Material, MediumDesc, MeshData, SceneInfo, ShapeInstance,
+    SkyDesc, SunDesc, Texture,
 };
 
 /// A triangle mesh (local space, shared between instances).
 #[derive(Component, Clone, Debug)]
 pub struct Mesh(pub Arc<MeshData>);
+
+/// An analytic primitive (sphere, plane, disc, box) with its own transform and material.
+#[derive(Component, Clone, Debug)]
+pub struct Shape(pub ShapeInstance);
 
 /// Local → world transform of an entity.
 #[derive(Component, Clone, Copy, Debug)]

@@ -25,6 +25,10 @@ pub struct Effects {
     pub punctual_lights: usize,
     /// Emissive triangles sampled as area lights.
     pub emissive_triangles: usize,
+    /// Analytic shapes (spheres, planes, discs, boxes).
+    pub shapes: usize,
+    /// Emissive spheres sampled as lights.
+    pub emissive_spheres: usize,
     /// A uniform background.
     pub background: bool,
     /// Base-colour / normal / metallic-roughness / emissive textures.
@@ -57,6 +61,12 @@ impl fmt::Display for Effects {
         }
         if self.punctual_lights > 0 {
             on.push(format!("punctual lights ({})", self.punctual_lights));
+        }
+        if self.shapes > 0 {
+            on.push(format!("analytic shapes ({})", self.shapes));
+        }
+        if self.emissive_spheres > 0 {
+            on.push(format!("emissive spheres ({})", self.emissive_spheres));
         }
         if self.emissive_triangles > 0 {
             on.push(format!("emissive triangles ({})", self.emissive_triangles));

@@ -43,11 +43,16 @@ pub fn load_scene(world: &mut World) {
 
 /// Spawn the entities of a loaded scene.
 pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
-    let LoadedScene { meshes, materials, textures, lights, cameras, media, sky, sun, info } = scene;
+    let LoadedScene { meshes, shapes, materials, textures, lights, cameras, media, sky, sun, info } =
+        scene;
     world.insert_resource(SceneSky { sky, sun });
     world.insert_resource(SceneMedia(media));
     for m in meshes {
         world.spawn((Mesh(m.mesh), Transform(m.transform), Name::new(m.node_name)));
+    }
+    for sh in shapes {
+        let name = Name::new(sh.name.clone());
+        world.spawn((Shape(sh), name));
     }
     for l in lights {
         let name = Name::new(l.name.clone());
@@ -69,12 +74,14 @@ pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
 pub fn build_geometry(
     mut commands: Commands,
     meshes: Query<(&Mesh, &Transform)>,
+    shapes: Query<&Shape>,
     materials: Option<ResMut<SceneMaterials>>,
     settings: Res<RenderSettings>,
 ) {
     let placements: Vec<Placement> =
         meshes.iter().map(|(m, t)| Placement { mesh: m.0.clone(), transform: t.0 }).collect();
-    commands.insert_resource(Geometry(SceneGeometry::build(&placements)));
+    let shapes: Vec<crate::scene::ShapeInstance> = shapes.iter().map(|s| s.0.clone()).collect();
+    commands.insert_resource(Geometry(SceneGeometry::build_scene(&placements, &shapes)));
     let (mats, texs) = match materials {
         Some(mut m) => (std::mem::take(&mut m.materials), std::mem::take(&mut m.textures)),
         None => (Vec::new(), Vec::new()),
@@ -350,8 +357,8 @@ fn needs_default_light(
     materials: &MaterialTable,
 ) -> bool {
     set.lights().iter().all(|l| match *l {
-        crate::lights::Light::Triangle { tri } => {
-            let m = materials.get(geometry.triangles[tri as usize].material);
+        crate::lights::Light::Triangle { tri } | crate::lights::Light::Sphere { prim: tri, .. } => {
+            let m = materials.get(geometry.prim_material(tri));
             m.emissive_texture.is_some()
         }
         _ => false,
@@ -373,8 +380,8 @@ pub fn finish_build(
 ) {
     let g = &geometry.0;
     let mut used = vec![false; materials.0.materials.len()];
-    for t in &g.triangles {
-        if let Some(u) = used.get_mut(t.material as usize) {
+    for i in 0..g.prim_count() as u32 {
+        if let Some(u) = used.get_mut(g.prim_material(i) as usize) {
             *u = true;
         }
     }
@@ -395,6 +402,8 @@ pub fn finish_build(
             })
             .count(),
         emissive_triangles: lights.0.emissive_triangle_count(),
+        shapes: g.shape_count(),
+        emissive_spheres: lights.0.emissive_sphere_count(),
         background: background.is_some_and(|b| b.0.max_element() > 0.0),
         textures: used_mats().any(|m| {
             m.base_color_texture.is_some()

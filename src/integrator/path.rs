@@ -335,7 +335,7 @@ pub fn li<const MEDIA: bool>(
             if specular {
                 l += beta * sp.emission / r_u.average();
             } else {
-                let rl = r_l * scene.lights.triangle_pdf(hit.triangle, prev_p, &sg);
+                let rl = r_l * scene.lights.emitter_pdf(hit.prim, prev_p, &sg);
                 l += beta * sp.emission / (r_u + rl).average();
             }
         }

@@ -7,9 +7,13 @@
 //! [`NITS_TO_RADIANCE`]: the light's RGB colour is upsampled as an illuminant spectrum
 //! (D65-based), so 1 lux of white light is `683 lm/W · ∫E ȳ dλ = 1`.
 
+mod sphere;
+pub use sphere::{SpherePointSample, sample_sphere, sphere_pdf};
+
 use glam::{Vec2, Vec3};
 
-use crate::accel::{SceneGeometry, SurfaceGeometry};
+use crate::accel::{Prim, SceneGeometry, SurfaceGeometry};
+use crate::geometry::Shape;
 use crate::material::{MaterialTable, NITS_TO_RADIANCE};
 use crate::sampling::{
     Distribution1D, sample_uniform_sphere, sample_uniform_triangle, uniform_sphere_pdf,
@@ -60,10 +64,17 @@ pub enum Light {
         /// Spectral intensity on the axis.
         intensity: RgbIlluminantSpectrum,
     },
-    /// An emissive triangle (index into [`SceneGeometry::triangles`]).
+    /// An emissive triangle (a primitive index of [`SceneGeometry`]).
     Triangle {
-        /// Triangle index.
+        /// Triangle primitive index.
         tri: u32,
+    },
+    /// An emissive sphere, sampled by the cone it subtends (see [`sample_sphere`]).
+    Sphere {
+        /// Sphere primitive index.
+        prim: u32,
+        /// The sphere (world space).
+        sphere: crate::geometry::Sphere,
     },
     /// Uniform radiance from every direction (an environment at infinity).
     Uniform {
@@ -115,8 +126,8 @@ pub struct LightSample {
 pub struct LightSet {
     lights: Vec<Light>,
     select: Option<Distribution1D>,
-    /// Per triangle (BVH order): index of its light, or `u32::MAX`.
-    triangle_light: Vec<u32>,
+    /// Per primitive: index of its light, or `u32::MAX`.
+    prim_light: Vec<u32>,
     environment: Option<u32>,
     sky: Option<Box<SkyLight>>,
     sky_index: Option<u32>,
@@ -192,24 +203,32 @@ impl LightSet {
                 }
             }
         }
-        let mut triangle_light = vec![u32::MAX; geometry.triangle_count()];
-        for (i, rec) in geometry.triangles.iter().enumerate() {
-            if !materials.is_emissive(rec.material) {
+        let mut prim_light = vec![u32::MAX; geometry.prim_count()];
+        for i in 0..geometry.prim_count() as u32 {
+            let material = geometry.prim_material(i);
+            if !materials.is_emissive(material) {
                 continue;
             }
-            let [p0, p1, p2] = geometry.triangle_positions(i as u32);
-            let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
+            let (area, light) = match geometry.prim(i) {
+                Prim::Triangle([p0, p1, p2]) => {
+                    (0.5 * (p1 - p0).cross(p2 - p0).length(), Light::Triangle { tri: i })
+                }
+                Prim::Shape(Shape::Sphere(s)) => (s.area(), Light::Sphere { prim: i, sphere: *s }),
+                // Other emissive shapes are not sampled: BSDF sampling finds them (they get
+                // full MIS weight since `emitter_pdf` is 0 for them).
+                Prim::Shape(_) => continue,
+            };
             // Emissive textures are not integrated for the power estimate: the factor alone
             // decides (a texture only lowers the true power).
-            let m = materials.get(rec.material);
+            let m = materials.get(material);
             let nits = Vec3::from(m.emissive) * materials.emissive_units.to_nits();
             let sides = if m.double_sided { 2.0 } else { 1.0 };
             let p = luminance(nits * NITS_TO_RADIANCE) * area * std::f32::consts::PI * sides;
             if !(p > 0.0) || !p.is_finite() {
                 continue;
             }
-            triangle_light[i] = lights.len() as u32;
-            lights.push(Light::Triangle { tri: i as u32 });
+            prim_light[i as usize] = lights.len() as u32;
+            lights.push(light);
             power.push(p);
         }
         let mut environment = None;
@@ -265,7 +284,7 @@ impl LightSet {
             Box::new(s)
         });
         let select = if lights.is_empty() { None } else { Some(Distribution1D::new(&power)) };
-        Self { lights, select, triangle_light, environment, sky, sky_index, sun_index }
+        Self { lights, select, prim_light, environment, sky, sky_index, sun_index }
     }
 
     /// The sky light, if any.
@@ -291,6 +310,11 @@ impl LightSet {
     /// Number of emissive triangles.
     pub fn emissive_triangle_count(&self) -> usize {
         self.lights.iter().filter(|l| matches!(l, Light::Triangle { .. })).count()
+    }
+
+    /// Number of emissive spheres.
+    pub fn emissive_sphere_count(&self) -> usize {
+        self.lights.iter().filter(|l| matches!(l, Light::Sphere { .. })).count()
     }
 
     /// Probability of selecting light `i`.
@@ -341,12 +365,17 @@ impl LightSet {
     }
 
     /// Solid-angle pdf with which [`LightSet::sample`], called at `p_ref`, would produce
-    /// the point `light` on emissive triangle `tri` (selection included).
+    /// the point `light` on emissive primitive `prim` (selection included; 0 for a
+    /// primitive that is not a sampled light).
     #[inline]
-    pub fn triangle_pdf(&self, tri: u32, p_ref: Vec3, light: &SurfaceGeometry) -> f32 {
-        let Some(&li) = self.triangle_light.get(tri as usize) else { return 0.0 };
+    pub fn emitter_pdf(&self, prim: u32, p_ref: Vec3, light: &SurfaceGeometry) -> f32 {
+        let Some(&li) = self.prim_light.get(prim as usize) else { return 0.0 };
         if li == u32::MAX {
             return 0.0;
+        }
+        let pmf = self.selection_pmf(li as usize);
+        if let Light::Sphere { sphere, .. } = &self.lights[li as usize] {
+            return pmf * sphere_pdf(sphere, p_ref, light.p, light.ng);
         }
         let d = light.p - p_ref;
         let dist2 = d.length_squared();
@@ -354,7 +383,7 @@ impl LightSet {
         if !(cos > 0.0) || !(light.area > 0.0) {
             return 0.0;
         }
-        self.selection_pmf(li as usize) * dist2 / (cos * light.area)
+        pmf * dist2 / (cos * light.area)
     }
 
     /// Choose a light in proportion to its power: (index, probability).
@@ -445,6 +474,31 @@ impl LightSet {
                     li: le,
                     wi,
                     pdf,
+                    delta: false,
+                    target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
+                })
+            }
+            Light::Sphere { prim, sphere } => {
+                let ps = sample_sphere(&sphere, p, u)?;
+                let d = ps.p - p;
+                let dist2 = d.length_squared();
+                if !(dist2 > 0.0) {
+                    return None;
+                }
+                let wi = d / dist2.sqrt();
+                let cos_light = ps.n.dot(-wi);
+                let material = geometry.prim_material(prim);
+                if cos_light <= 0.0 && !materials.get(material).double_sided {
+                    return None;
+                }
+                // Shading data (UV for emission textures, error bound for the shadow ray).
+                let sg = geometry.shape_surface(prim, ps.p - sphere.frame.origin);
+                let le = materials.emitted_radiance(material, sg.uv, lambda);
+                let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
+                Some(LightSample {
+                    li: le,
+                    wi,
+                    pdf: pmf * ps.pdf,
                     delta: false,
                     target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
                 })

@@ -19,6 +19,7 @@ pub use error::{SceneError, SceneErrorKind};
 
 pub mod fog_spec;
 pub mod gltf;
+pub mod heightmap;
 pub mod medium;
 pub mod obj;
 pub mod primitives;

@@ -1,5 +1,6 @@
 //! TOML scene files: render settings, assets (glTF/OBJ) with placements, a camera,
-//! punctual lights and built-in objects (box, quad) with simple materials.
+//! punctual lights and built-in objects (analytic sphere, plane, disc, box; meshed quad)
+//! with simple materials.
 //!
 //! Parsed with serde, `deny_unknown_fields` everywhere: a misspelt key is an error naming
 //! the key, the file, and the line/column ([`SceneErrorKind::UnknownKey`]); a bad value is
@@ -28,7 +29,7 @@ use super::load_asset;
 use super::medium::{
     LengthValue, MediumError, MediumKind, MediumParams, PhaseKind, SpectrumValue, TOML_KEYS,
 };
-use super::primitives::{box_mesh, quad_mesh, scale_uvs};
+use super::primitives::{quad_mesh, scale_uvs};
 use super::procedural::wood_texture;
 use super::sky_spec::{SKY_TOML_KEYS, SUN_TOML_KEYS, SkyError, SkyModelKind, SkyParams, SunParams};
 use super::types::*;
@@ -460,10 +461,20 @@ impl LightSection {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ObjectKind {
-    /// Axis-aligned box, `size` = full extents [x, y, z], m.
+    /// Box (analytic), `size` = full extents [x, y, z], m.
     Box,
-    /// Finite plane in XZ at y = 0, `size` = [x, z] extents, m, normal +Y.
+    /// Finite plane in XZ at y = 0, `size` = [x, z] extents, m, normal +Y (two triangles).
     Quad,
+    /// Sphere (analytic) about the origin, `radius` in m; needs a uniform scale.
+    Sphere,
+    /// Infinite plane y = 0, normal +Y (analytic; left out of the scene bounds).
+    Plane,
+    /// Disc (analytic) in the XZ plane, normal +Y, `radius` in m; needs equal x and z scale.
+    Disc,
+    /// Height field from `path` (SRTM `.hgt` or 16-bit grey PNG) centred on the origin,
+    /// `size` = [x, z] extents in m, heights × `height_scale` along +Y; no rotation.
+    #[serde(rename = "heightfield")]
+    HeightField,
 }
 
 /// `[[object]]`.
@@ -474,6 +485,13 @@ pub struct ObjectSection {
     pub kind: ObjectKind,
     /// Box: [x, y, z] full extents (default [1, 1, 1]); quad: [x, z] (default [1, 1]); m, > 0.
     pub size: Option<Vec<f32>>,
+    /// Sphere and disc radius, m, > 0 (default 1).
+    pub radius: Option<f32>,
+    /// Height field: the height map (relative to the scene file).
+    pub path: Option<PathBuf>,
+    /// Height field: metres per sample unit (SRTM: metres → 1; PNG: [0, 1] → the relief),
+    /// > 0 (default 1).
+    pub height_scale: Option<f32>,
     /// Translation, m.
     pub translation: Option<[f32; 3]>,
     /// Euler angles, degrees, applied X then Y then Z.
@@ -492,21 +510,36 @@ impl ObjectSection {
         placement(self.translation, self.rotation_deg, self.scale)
     }
 
-    /// The object's mesh (material index 0), UVs already scaled by `uv_scale`.
-    pub fn mesh(&self) -> MeshData {
+    /// The object's mesh (material index 0), UVs already scaled by `uv_scale`; `None` for
+    /// the analytic kinds (see [`ObjectSection::shape`]).
+    pub fn mesh(&self) -> Option<MeshData> {
         let s = self.size.as_deref();
         let mut m = match self.kind {
-            ObjectKind::Box => box_mesh(match s {
-                Some([x, y, z]) => Vec3::new(*x, *y, *z),
-                _ => Vec3::ONE,
-            }),
             ObjectKind::Quad => quad_mesh(match s {
                 Some([x, z]) => Vec2::new(*x, *z),
                 _ => Vec2::ONE,
             }),
+            _ => return None,
         };
         scale_uvs(&mut m, self.uv_scale.unwrap_or(1.0));
-        m
+        Some(m)
+    }
+
+    /// The object's analytic shape in local space, or `None` for meshed kinds.
+    pub fn shape(&self) -> Option<ShapeKind> {
+        let radius = self.radius.unwrap_or(1.0);
+        Some(match self.kind {
+            ObjectKind::Box => ShapeKind::Box {
+                size: match self.size.as_deref() {
+                    Some([x, y, z]) => Vec3::new(*x, *y, *z),
+                    _ => Vec3::ONE,
+                },
+            },
+            ObjectKind::Sphere => ShapeKind::Sphere { radius },
+            ObjectKind::Disc => ShapeKind::Disc { radius },
+            ObjectKind::Plane => ShapeKind::Plane,
+            ObjectKind::Quad | ObjectKind::HeightField => return None,
+        })
     }
 }
 
@@ -977,10 +1010,17 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
     for (i, o) in sf.objects.iter().enumerate() {
         let key = format!("object[{i}]");
         check_placement(o.translation, o.rotation_deg, o.scale, &key)?;
+        let kind_name = format!("{:?}", o.kind).to_lowercase();
         if let Some(s) = &o.size {
             let want = match o.kind {
                 ObjectKind::Box => 3,
-                ObjectKind::Quad => 2,
+                ObjectKind::Quad | ObjectKind::HeightField => 2,
+                _ => {
+                    return Err(K::InvalidValue {
+                        key: format!("{key}.size"),
+                        message: format!("a {kind_name} has no size (use radius or scale)"),
+                    });
+                }
             };
             if s.len() != want || !s.iter().all(|x| x.is_finite() && *x > 0.0) {
                 return Err(K::InvalidValue {
@@ -989,6 +1029,78 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
                         .to_lowercase(),
                 });
             }
+        }
+        let hf = o.kind == ObjectKind::HeightField;
+        if hf != o.path.is_some() {
+            return Err(K::InvalidValue {
+                key: format!("{key}.path"),
+                message: if hf {
+                    "a heightfield needs path (an SRTM .hgt or a 16-bit grey .png)".into()
+                } else {
+                    format!("a {kind_name} has no path")
+                },
+            });
+        }
+        if let Some(h) = o.height_scale {
+            if !hf || !(h.is_finite() && h > 0.0) {
+                return Err(K::InvalidValue {
+                    key: format!("{key}.height_scale"),
+                    message: if hf {
+                        format!("{h} must be finite and > 0")
+                    } else {
+                        format!("a {kind_name} has no height_scale")
+                    },
+                });
+            }
+        }
+        if hf && o.size.is_none() {
+            return Err(K::InvalidValue {
+                key: format!("{key}.size"),
+                message: "a heightfield needs size = [x, z] (m)".into(),
+            });
+        }
+        if hf && o.rotation_deg.is_some_and(|r| r != [0.0; 3]) {
+            return Err(K::InvalidValue {
+                key: format!("{key}.rotation_deg"),
+                message: "height fields are axis-aligned: no rotation".into(),
+            });
+        }
+        if let Some(r) = o.radius {
+            if !matches!(o.kind, ObjectKind::Sphere | ObjectKind::Disc) {
+                return Err(K::InvalidValue {
+                    key: format!("{key}.radius"),
+                    message: format!("a {kind_name} has no radius"),
+                });
+            }
+            if !(r.is_finite() && r > 0.0) {
+                return Err(K::InvalidValue {
+                    key: format!("{key}.radius"),
+                    message: format!("{r} must be finite and > 0"),
+                });
+            }
+        }
+        // Analytic spheres and discs stay round: their scale must not distort them.
+        let sc = match o.scale {
+            Some(Scale::Uniform(s)) => Vec3::splat(s),
+            Some(Scale::PerAxis(v)) => Vec3::from(v),
+            None => Vec3::ONE,
+        }
+        .abs();
+        let uneven = |a: f32, b: f32| (a - b).abs() > 1e-5 * a.max(b);
+        let bad_scale = match o.kind {
+            ObjectKind::Sphere => uneven(sc.x, sc.y) || uneven(sc.y, sc.z),
+            ObjectKind::Disc => uneven(sc.x, sc.z),
+            _ => false,
+        };
+        if bad_scale {
+            return Err(K::InvalidValue {
+                key: format!("{key}.scale"),
+                message: format!(
+                    "{:?}: a {kind_name} needs a uniform scale{} (give radius instead)",
+                    sc.to_array(),
+                    if o.kind == ObjectKind::Disc { " in x and z" } else { "" }
+                ),
+            });
         }
         if let Some(u) = o.uv_scale {
             if !(u.is_finite() && u > 0.0) {
@@ -1056,14 +1168,46 @@ pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneErr
             material.base_color_texture = Some(TextureRef { texture: 0, texcoord: 0 });
         }
         part.materials.push(material);
-        let mut mesh = o.mesh();
-        mesh.name = format!("object[{i}] {:?}", o.kind).to_lowercase();
-        part.meshes.push(MeshInstance {
-            mesh: Arc::new(mesh),
-            transform: Mat4::IDENTITY,
-            node_name: format!("object[{i}]"),
-            extras: None,
-        });
+        if let Some(mut mesh) = o.mesh() {
+            mesh.name = format!("object[{i}] {:?}", o.kind).to_lowercase();
+            part.meshes.push(MeshInstance {
+                mesh: Arc::new(mesh),
+                transform: Mat4::IDENTITY,
+                node_name: format!("object[{i}]"),
+                extras: None,
+            });
+        }
+        let kind = match (&o.kind, &o.path) {
+            (ObjectKind::HeightField, Some(p)) => {
+                let map = super::heightmap::load_heightmap(&dir.join(p))?;
+                if map.voids_filled > 0 {
+                    scene.info.warnings.push(format!(
+                        "object[{i}]: {} void samples of {} filled from their neighbours",
+                        map.voids_filled,
+                        p.display()
+                    ));
+                }
+                let size = match o.size.as_deref() {
+                    Some([x, z]) => Vec2::new(*x, *z),
+                    _ => Vec2::ONE,
+                };
+                Some(ShapeKind::HeightField {
+                    map: Arc::new(map),
+                    size,
+                    height_scale: o.height_scale.unwrap_or(1.0),
+                })
+            }
+            _ => o.shape(),
+        };
+        if let Some(kind) = kind {
+            part.shapes.push(ShapeInstance {
+                kind,
+                transform: Mat4::IDENTITY,
+                material: 0,
+                uv_scale: o.uv_scale.unwrap_or(1.0),
+                name: format!("object[{i}] {:?}", o.kind).to_lowercase(),
+            });
+        }
         scene.append(part, o.transform());
     }
     for (i, l) in sf.lights.iter().enumerate() {
@@ -1168,7 +1312,7 @@ mod tests {
             matches!(&e, Some(K::UnknownKey { key, line: 2, .. }) if key == "sigma"),
             "unknown medium key: {e:?}"
         );
-        let e = parse_scene_str("[[object]]\nkind = \"sphere\"\n").err();
+        let e = parse_scene_str("[[object]]\nkind = \"torus\"\n").err();
         assert!(
             matches!(&e, Some(K::InvalidValue { key, .. }) if key == "kind"),
             "unknown object kind: {e:?}"

@@ -47,6 +47,67 @@ pub struct MeshInstance {
     pub extras: Option<serde_json::Value>,
 }
 
+/// An analytic primitive's shape in its local space (see `geometry::shape`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ShapeKind {
+    /// Sphere about the origin, radius in m (> 0).
+    Sphere {
+        /// Radius, m.
+        radius: f32,
+    },
+    /// Infinite plane y = 0, normal +Y.
+    Plane,
+    /// Disc in the XZ plane about the origin, normal +Y, radius in m (> 0).
+    Disc {
+        /// Radius, m.
+        radius: f32,
+    },
+    /// Box about the origin, full extents in m (each > 0).
+    Box {
+        /// Full extents, m.
+        size: Vec3,
+    },
+    /// Height field centred on the origin in XZ: `size` (m) is the full extent, heights
+    /// are the map's samples times `height_scale` (m per sample unit), along +Y.
+    HeightField {
+        /// The samples.
+        map: Arc<HeightMap>,
+        /// Full extents [x, z], m, > 0.
+        size: Vec2,
+        /// Metres per sample unit.
+        height_scale: f32,
+    },
+}
+
+/// A grid of height samples as read from a file (SRTM: metres; 16-bit PNG: [0, 1]).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct HeightMap {
+    /// Samples along x (columns).
+    pub nx: u32,
+    /// Samples along z (rows; row 0 is the file's first row, the north edge for SRTM).
+    pub nz: u32,
+    /// Row-major samples, finite.
+    pub samples: Vec<f32>,
+    /// Voids filled (SRTM −32768 samples).
+    pub voids_filled: usize,
+}
+
+/// One placement of an analytic primitive.
+#[derive(Clone, Debug)]
+pub struct ShapeInstance {
+    /// Shape in local space.
+    pub kind: ShapeKind,
+    /// Local → world (rotation, translation, and a scale the shape can take: uniform for
+    /// spheres, uniform in XZ for discs, any for boxes, ignored for planes).
+    pub transform: Mat4,
+    /// Index into [`LoadedScene::materials`].
+    pub material: u32,
+    /// Texture repeats (planes: per metre).
+    pub uv_scale: f32,
+    /// Name for `brume info`.
+    pub name: String,
+}
+
 /// glTF alpha mode.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum AlphaMode {
@@ -570,6 +631,8 @@ pub struct SceneInfo {
 pub struct LoadedScene {
     /// Mesh placements.
     pub meshes: Vec<MeshInstance>,
+    /// Analytic primitives.
+    pub shapes: Vec<ShapeInstance>,
     /// Material table.
     pub materials: Vec<Material>,
     /// Texture table.
@@ -625,6 +688,10 @@ impl LoadedScene {
                 inst.mesh = m.clone();
             }
         }
+        for sh in &mut other.shapes {
+            sh.transform = transform * sh.transform;
+            sh.material += mat_base;
+        }
         for l in &mut other.lights {
             l.position = transform.transform_point3(l.position);
             l.direction = transform.transform_vector3(l.direction).normalize_or(l.direction);
@@ -648,6 +715,7 @@ impl LoadedScene {
             self.sun = other.sun;
         }
         self.meshes.extend(other.meshes);
+        self.shapes.extend(other.shapes);
         self.materials.extend(other.materials);
         self.textures.extend(other.textures);
         self.lights.extend(other.lights);
