@@ -292,8 +292,10 @@ fn good_scene_file_every_key() {
     assert_eq!(sf.assets.len(), 2, "assets");
     assert_eq!(sf.lights.len(), 4, "lights");
     assert_eq!(sf.objects.len(), 2, "objects");
-    // Geometry: triangle (1) + quad.obj (2) + floor quad (2) + box (12).
-    assert_eq!(s.triangle_count(), 17, "triangles");
+    // Geometry: triangle (1) + quad.obj (2) + floor quad (2) triangles; the box is an
+    // analytic shape.
+    assert_eq!(s.triangle_count(), 5, "triangles");
+    assert_eq!(s.shapes.len(), 1, "the box");
     assert_eq!(s.cameras.len(), 1, "scene camera");
     assert_eq!(s.lights.len(), 4, "lights built");
     // Sun at elevation 30°, azimuth 45°: travels −(cos30 cos45, sin30, cos30 sin45).
@@ -337,10 +339,10 @@ fn good_scene_file_every_key() {
         .map(|m| &s.materials[m.mesh.material as usize]);
     assert_eq!(floor.map(|m| m.roughness), Some(0.6), "floor material");
     let boxm = s
-        .meshes
+        .shapes
         .iter()
-        .find(|m| m.node_name == "object[1]")
-        .map(|m| &s.materials[m.mesh.material as usize]);
+        .find(|sh| sh.name.starts_with("object[1]"))
+        .map(|sh| &s.materials[sh.material as usize]);
     assert_eq!(boxm.map(|m| m.emissive), Some([0.5; 3]), "box emissive");
 }
 

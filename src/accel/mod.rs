@@ -219,6 +219,8 @@ impl SceneGeometry {
         }
 
         // Shapes: bounded ones go into the BVH after the triangles, planes stay outside.
+        // Their own build (height-field quadtrees) counts as BVH build time.
+        let shape_start = std::time::Instant::now();
         let mut shapes = Vec::new();
         let mut bounded: Vec<(u32, Aabb)> = Vec::new();
         let mut plane_shapes = Vec::new();
@@ -244,7 +246,7 @@ impl SceneGeometry {
         let shape_record =
             |i: u32| TriangleRecord { v: [SHAPE_TAG, i, 0], material: shape_material[i as usize] };
 
-        let mut build_time = Duration::default();
+        let mut build_time = shape_start.elapsed();
         let params = BvhBuildParams::medium_build();
         let (bvh, mut positions, mut triangles) = if tris.is_empty() && bounded.is_empty() {
             (None, Vec::new(), Vec::new())
