@@ -1042,7 +1042,7 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
             });
         }
         if let Some(h) = o.height_scale {
-            if !hf || !(h.is_finite() && h > 0.0) {
+            if !(hf && h.is_finite() && h > 0.0) {
                 return Err(K::InvalidValue {
                     key: format!("{key}.height_scale"),
                     message: if hf {
