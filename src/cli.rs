@@ -83,6 +83,18 @@ pub struct RenderArgs {
     /// Exit with an error if the film rejected any (non-finite or negative) sample.
     #[arg(long)]
     pub strict: bool,
+    /// Time budget, e.g. `30s`, `2m`, `1.5m`, `500ms`, `1h` (a bare number is seconds): stop
+    /// between passes near it. Without --spp the sample count is then unbounded.
+    #[arg(long = "time")]
+    pub time: Option<String>,
+    /// Stop between passes once the estimated relative error (RMS per-pixel standard error
+    /// of luminance / mean luminance) is at most this, e.g. 0.01. Without --spp or --time
+    /// the sample count is capped at 65536.
+    #[arg(long = "target-error")]
+    pub target_error: Option<f64>,
+    /// Wavelengths each path carries: 4 (hero + 3 rotations, default) or 1.
+    #[arg(long = "wavelengths")]
+    pub wavelengths: Option<u32>,
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub quiet: bool,
@@ -200,9 +212,52 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
         if let Some(ev) = a.exposure {
             s.exposure = Exposure::Manual(ev);
         }
+        if let Some(t) = &a.time {
+            s.time_budget = Some(parse_duration(t).map_err(|e| bad(format!("--time: {e}")))?);
+        }
+        if let Some(e) = a.target_error {
+            s.target_error = Some(e);
+        }
+        if let Some(n) = a.wavelengths {
+            s.wavelengths_per_path = n;
+        }
+        // A budget replaces the scene file's sample count; --spp still caps it.
+        if a.spp.is_none() {
+            if s.time_budget.is_some() {
+                s.spp = u32::MAX;
+            } else if s.target_error.is_some() {
+                s.spp = TARGET_ERROR_SPP_CAP;
+            }
+        }
     }
     s.validate().map_err(bad)?;
     Ok(s)
+}
+
+/// Most samples per pixel a `--target-error` render takes when neither `--spp` nor `--time`
+/// bounds it (a target below what the scene can reach must not run forever).
+pub const TARGET_ERROR_SPP_CAP: u32 = 65536;
+
+/// A duration: a number with the unit `ms`, `s`, `m` (or `min`) or `h`; a bare number is
+/// seconds. Must be finite and positive.
+pub fn parse_duration(text: &str) -> Result<std::time::Duration, String> {
+    let t = text.trim();
+    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let v: f64 =
+        num.trim().parse().map_err(|_| format!("`{text}` is not a duration (e.g. 30s, 2m)"))?;
+    let scale = match unit.trim() {
+        "" | "s" | "sec" => 1.0,
+        "ms" => 1e-3,
+        "m" | "min" => 60.0,
+        "h" => 3600.0,
+        u => return Err(format!("`{text}`: unknown unit `{u}` (use ms, s, m or h)")),
+    };
+    let secs = v * scale;
+    if !(secs.is_finite() && secs > 0.0 && secs < 1e9) {
+        return Err(format!("`{text}` must be a positive, finite duration"));
+    }
+    Ok(std::time::Duration::from_secs_f64(secs))
 }
 
 fn camera_override(p: &Prepared) -> Option<Camera> {
@@ -226,6 +281,9 @@ fn renderer_for(p: Prepared, settings: RenderSettings) -> Renderer {
 
 /// `brume render`.
 pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
+    // Installed first, so a Ctrl-C during loading also stops cleanly.
+    let signal = brume::app::StopSignal::default();
+    install_ctrlc(&signal);
     let mut prepared = load(&a.scene)?;
     let mut fit = Vec::new();
     for spec in &a.fog {
@@ -248,13 +306,23 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     }
     settings.keep_sun_lamp = a.keep_sun_lamp;
     let (w, h, spp) = (settings.width, settings.height, settings.spp);
+    let budgeted = settings.time_budget.is_some() || settings.target_error.is_some();
     let mut r = renderer_for(prepared, settings);
+    r.world_mut().insert_resource(signal.clone());
     if !fit.is_empty() {
         r.world_mut().insert_resource(brume::app::FitMediaToScene(fit));
     }
     let start = Instant::now();
     let bar = if a.quiet || !stderr_is_tty {
         indicatif::ProgressBar::hidden()
+    } else if budgeted && spp == u32::MAX {
+        let b = indicatif::ProgressBar::new_spinner();
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {pos} spp")
+        {
+            b.set_style(style);
+        }
+        b
     } else {
         let b = indicatif::ProgressBar::new(spp as u64);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -274,14 +342,23 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
         let samples = w as f64 * h as f64 * stats.samples_per_pixel as f64;
         let t = stats.render_seconds.max(1e-9);
         eprintln!(
-            "rendered {w}x{h} at {} spp in {:.2} s (wall {:.2} s): {:.3} M samples/s, {:.3} M rays/s, bad samples: {}",
+            "rendered {w}x{h} at {} spp in {:.2} s (wall {:.2} s): {:.3} M samples/s, {:.3} M rays/s, bad samples: {}, estimated relative error: {}, stopped: {}",
             stats.samples_per_pixel,
             stats.render_seconds,
             wall,
             samples / t / 1e6,
             stats.rays as f64 / t / 1e6,
-            stats.bad_samples
+            stats.bad_samples,
+            format_error_estimate(stats.error_estimate),
+            stats.stop.describe()
         );
+    }
+    if stats.stop == brume::app::StopReason::Interrupted {
+        return Err(brume::Error::Interrupted(format!(
+            "{}: interrupted after {} spp; the image so far was written",
+            a.scene.display(),
+            stats.samples_per_pixel
+        )));
     }
     if a.strict && stats.bad_samples > 0 {
         return Err(brume::Error::Settings(format!(
@@ -291,6 +368,27 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
         )));
     }
     Ok(())
+}
+
+/// The error estimate as the stats line prints it (`n/a` before two samples per pixel).
+fn format_error_estimate(e: f64) -> String {
+    if e.is_finite() { format!("{e:.4}") } else { "n/a".into() }
+}
+
+/// Ctrl-C sets `signal` (the render stops after the current pass and writes what it has);
+/// a second Ctrl-C exits at once with status 130.
+fn install_ctrlc(signal: &brume::app::StopSignal) {
+    use std::sync::atomic::Ordering;
+    let flag = signal.0.clone();
+    let installed = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping after this pass (Ctrl-C again to abort without writing)");
+    });
+    if let Err(e) = installed {
+        eprintln!("warning: cannot install the Ctrl-C handler: {e}");
+    }
 }
 
 /// `--sky`, `--turbidity`, `--albedo`, `--sun-*` override the scene's sky and sun.
@@ -642,5 +740,106 @@ pub fn compare(a: CompareArgs) -> Result<(), brume::Error> {
         "mean-luminance ratio A/B = {:.4}; relative RMSE of luminance: all {:.4} | top half {:.4} | bottom half {:.4}",
         c.ratio, c.rel_rmse, c.rel_rmse_top, c.rel_rmse_bottom
     );
+    Ok(())
+}
+
+/// Arguments of `brume accuracy`.
+#[derive(Args, Debug)]
+pub struct AccuracyArgs {
+    /// Scene: a .toml scene file, or a .gltf, .glb or .obj asset.
+    pub scene: PathBuf,
+    /// Output folder (results.csv, report.md, accuracy.png and the images).
+    #[arg(short = 'o', long = "output")]
+    pub output: PathBuf,
+    /// Reference image (linear EXR of the study's size) instead of rendering one.
+    #[arg(long, conflicts_with = "reference_spp")]
+    pub reference: Option<PathBuf>,
+    /// Samples per pixel of the rendered reference (default: 16 × the largest swept spp,
+    /// at least 1024).
+    #[arg(long = "reference-spp")]
+    pub reference_spp: Option<u32>,
+    /// A sweep, `KEY=V1,V2,…`; may be given more than once. Keys: spp, max_depth,
+    /// max_volume_events (a number or inf), wavelengths (1 or 4), sky_table (WxH),
+    /// sky (as --sky; separate values with `;` if one has commas). Default: spp=1,4,16,64
+    /// and max_depth=1,2,4,16.
+    #[arg(long = "sweep")]
+    pub sweep: Vec<String>,
+    /// Image width, px (default 160).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height, px (default: width × 9/16).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Base samples per pixel for the sweeps of other keys (default 16).
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Independent seeds per setting (standard errors come from their spread), ≥ 1.
+    #[arg(long, default_value_t = 3)]
+    pub repeats: u32,
+    /// Worker threads (0 = all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Base seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// No progress lines.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `brume accuracy`.
+pub fn accuracy(a: AccuracyArgs) -> Result<(), brume::Error> {
+    use brume::accuracy::{Reference, StudyBase, Sweep, SweepKey, run_study, write_study};
+    let bad = brume::Error::Settings;
+    let sweep_texts: Vec<String> = if a.sweep.is_empty() {
+        vec!["spp=1,4,16,64".into(), "max_depth=1,2,4,16".into()]
+    } else {
+        a.sweep.clone()
+    };
+    let sweeps: Vec<Sweep> =
+        sweep_texts.iter().map(|s| s.parse::<Sweep>()).collect::<Result<_, _>>().map_err(bad)?;
+    if a.repeats == 0 {
+        return Err(bad("--repeats must be at least 1".into()));
+    }
+    let prepared = load(&a.scene)?;
+    let mut settings = settings_for(&prepared, None)?;
+    settings.width = a.width.unwrap_or(160);
+    settings.height =
+        a.height.unwrap_or(((settings.width as f32 * 9.0 / 16.0).round() as u32).max(1));
+    settings.spp = a.spp.unwrap_or(16);
+    if let Some(t) = a.threads {
+        settings.threads = t;
+    }
+    if let Some(s) = a.seed {
+        settings.seed = s;
+    }
+    settings.validate().map_err(bad)?;
+    let max_spp = sweeps
+        .iter()
+        .filter(|s| s.key == SweepKey::Spp)
+        .flat_map(|s| s.values.iter().filter_map(|v| v.parse::<u32>().ok()))
+        .chain([settings.spp])
+        .max()
+        .unwrap_or(settings.spp);
+    let reference = match &a.reference {
+        Some(p) => Reference::File(p.clone()),
+        None => Reference::Render {
+            spp: a.reference_spp.unwrap_or_else(|| max_spp.saturating_mul(16).max(1024)),
+        },
+    };
+    let tone = settings.tone_map;
+    let camera = camera_override(&prepared);
+    let base = StudyBase { scene: prepared.loaded, settings, camera, fit_media: Vec::new() };
+    let quiet = a.quiet;
+    let study = run_study(&base, &reference, &sweeps, a.repeats, |line| {
+        if !quiet {
+            eprintln!("rendering {line}");
+        }
+    })?;
+    write_study(&study, &a.output, &a.scene.display().to_string(), tone)?;
+    if !quiet {
+        println!("{}", brume::accuracy::csv(&study));
+        eprintln!("wrote {}/{{results.csv, report.md, accuracy.png}}", a.output.display());
+    }
     Ok(())
 }

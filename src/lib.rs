@@ -40,6 +40,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+pub mod accuracy;
 pub mod app;
 pub mod bsdf;
 pub mod camera;
@@ -70,4 +71,7 @@ pub enum Error {
     /// A participating medium could not be built.
     #[error("{0}")]
     Media(String),
+    /// The render was interrupted (Ctrl-C); what was rendered so far was written.
+    #[error("{0}")]
+    Interrupted(String),
 }

@@ -30,6 +30,8 @@ enum Command {
     Sky(cli::SkyArgs),
     /// Compare two EXRs: mean-luminance ratio and relative RMSE of luminance.
     Compare(cli::CompareArgs),
+    /// Accuracy vs time: error against a reference for swept settings (CSV, report, plot).
+    Accuracy(cli::AccuracyArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,9 +42,15 @@ fn main() -> ExitCode {
         Command::Stats(a) => cli::stats(a),
         Command::Sky(a) => cli::sky(a),
         Command::Compare(a) => cli::compare(a),
+        Command::Accuracy(a) => cli::accuracy(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(brume::Error::Interrupted(m)) => {
+            eprintln!("{m}");
+            // 128 + SIGINT, the shell convention for a process stopped by Ctrl-C.
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE

@@ -153,3 +153,15 @@ pub struct PipelineError(pub crate::Error);
 /// Notes for `brume info` and the CLI (default light added, camera chosen, ...).
 #[derive(Resource, Debug, Default, Clone)]
 pub struct BuildNotes(pub Vec<String>);
+
+/// A flag that stops the render between passes when set (the CLI's Ctrl-C handler sets
+/// it); the image rendered so far is still developed and written.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct StopSignal(pub Arc<std::sync::atomic::AtomicBool>);
+
+impl StopSignal {
+    /// True once the flag is set.
+    pub fn is_set(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}

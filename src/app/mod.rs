@@ -22,7 +22,10 @@ pub use effects::{Effects, MediumEffect};
 pub use schedule::{
     Build, BuildSystems, Develop, DevelopSystems, Load, Output, Render, RenderSystems, Stage,
 };
-pub use settings::{DEFAULT_HEIGHT, DEFAULT_MAX_DEPTH, DEFAULT_SPP, DEFAULT_WIDTH, RenderSettings};
+pub use settings::{
+    DEFAULT_HEIGHT, DEFAULT_MAX_DEPTH, DEFAULT_SPP, DEFAULT_WAVELENGTHS_PER_PATH, DEFAULT_WIDTH,
+    RenderSettings,
+};
 pub use systems::{DEFAULT_SUN_LUX, WorkerPool, spawn_scene};
 
 use crate::Error;
@@ -53,6 +56,36 @@ pub struct RenderStats {
     pub render_seconds: f64,
     /// Rejected (non-finite or negative) samples.
     pub bad_samples: u64,
+    /// The film's relative error estimate at the end
+    /// ([`Film::relative_error_estimate`](crate::film::Film::relative_error_estimate)).
+    pub error_estimate: f64,
+    /// Why the Render stage stopped.
+    pub stop: StopReason,
+}
+
+/// Why the Render stage stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// All requested samples per pixel were rendered.
+    Samples,
+    /// The time budget was reached.
+    TimeBudget,
+    /// The relative error estimate reached the target.
+    TargetError,
+    /// The [`StopSignal`] was set (Ctrl-C).
+    Interrupted,
+}
+
+impl StopReason {
+    /// A few words for the stats line.
+    pub fn describe(self) -> &'static str {
+        match self {
+            StopReason::Samples => "all samples done",
+            StopReason::TimeBudget => "time budget reached",
+            StopReason::TargetError => "target error reached",
+            StopReason::Interrupted => "interrupted",
+        }
+    }
 }
 
 impl Renderer {
@@ -183,24 +216,63 @@ impl Renderer {
     }
 
     /// The whole pipeline; `on_pass` is called after every pass (progress bars).
+    ///
+    /// Between passes the render stops early when the time budget
+    /// ([`RenderSettings::time_budget`], counted from the start of this call) would be
+    /// overrun, when the error estimate reaches [`RenderSettings::target_error`], or when
+    /// the [`StopSignal`] resource is set; Develop and Output then run on the samples so far.
+    /// The time rule starts another pass only while `elapsed + pass/2 < budget`, with `pass`
+    /// the last pass's duration: of "stop now" and "one more pass", it picks the one expected
+    /// to end nearer the budget, so the overrun or shortfall is at most half a pass.
     pub fn run_with_progress(
         &mut self,
         mut on_pass: impl FnMut(&RenderProgress),
     ) -> Result<RenderStats, Error> {
+        let call_start = std::time::Instant::now();
         self.prepare()?;
+        let (budget, target) = {
+            let s = self.world.resource::<RenderSettings>();
+            (s.time_budget, s.target_error)
+        };
+        let signal = self.world.get_resource::<StopSignal>().cloned();
         let start = std::time::Instant::now();
-        while self.render_pass()? {
+        let mut stop = StopReason::Samples;
+        loop {
+            if signal.as_ref().is_some_and(StopSignal::is_set) {
+                stop = StopReason::Interrupted;
+                break;
+            }
+            let pass_start = std::time::Instant::now();
+            let more = self.render_pass()?;
+            let pass = pass_start.elapsed();
             on_pass(self.world.resource::<RenderProgress>());
+            if !more {
+                break;
+            }
+            if let Some(t) = target {
+                if self.world.resource::<FilmBuffer>().0.relative_error_estimate() <= t {
+                    stop = StopReason::TargetError;
+                    break;
+                }
+            }
+            if let Some(b) = budget {
+                if call_start.elapsed() + pass / 2 >= b {
+                    stop = StopReason::TimeBudget;
+                    break;
+                }
+            }
         }
-        on_pass(self.world.resource::<RenderProgress>());
         let render_seconds = start.elapsed().as_secs_f64();
         self.finish()?;
         let progress = *self.world.resource::<RenderProgress>();
+        let film = &self.world.resource::<FilmBuffer>().0;
         Ok(RenderStats {
             samples_per_pixel: progress.samples_done,
             rays: progress.rays,
             render_seconds,
-            bad_samples: self.world.resource::<FilmBuffer>().0.bad_samples(),
+            bad_samples: film.bad_samples(),
+            error_estimate: film.relative_error_estimate(),
+            stop,
         })
     }
 

@@ -16,6 +16,9 @@ pub const DEFAULT_SPP: u32 = 64;
 /// Default longest path depth (Mitsuba convention; the peers' comparisons use 16).
 pub const DEFAULT_MAX_DEPTH: u32 = 16;
 
+/// Default wavelengths per path (hero + 3 rotations; see the README's accuracy study).
+pub const DEFAULT_WAVELENGTHS_PER_PATH: u32 = 4;
+
 /// Settings of one render. Valid ranges are checked by [`RenderSettings::validate`].
 #[derive(Resource, Debug, Clone)]
 pub struct RenderSettings {
@@ -49,6 +52,16 @@ pub struct RenderSettings {
     pub png: Option<PathBuf>,
     /// Output EXR path (linear), if any.
     pub exr: Option<PathBuf>,
+    /// Wall-clock budget of the render (Load and Build included, output excluded): no pass
+    /// starts that would end further past the budget than stopping before it. `None` = none.
+    pub time_budget: Option<std::time::Duration>,
+    /// Stop between passes once [`Film::relative_error_estimate`](crate::film::Film::relative_error_estimate)
+    /// (the RMS per-pixel standard error of luminance over the mean luminance) is at most
+    /// this, in (0, 1]. `None` = none.
+    pub target_error: Option<f64>,
+    /// Wavelengths each path carries: 4 (hero + 3 stratified rotations, the default) or 1
+    /// (the hero only; see [`SampledWavelengths::sample_visible_single`](crate::spectral::SampledWavelengths::sample_visible_single)).
+    pub wavelengths_per_path: u32,
 }
 
 impl Default for RenderSettings {
@@ -68,6 +81,9 @@ impl Default for RenderSettings {
             emissive_units: EmissiveUnits::Nits,
             png: None,
             exr: None,
+            time_budget: None,
+            target_error: None,
+            wavelengths_per_path: DEFAULT_WAVELENGTHS_PER_PATH,
         }
     }
 }
@@ -87,6 +103,22 @@ impl RenderSettings {
         }
         if self.max_depth == 0 {
             return Err("max-depth must be at least 1".into());
+        }
+        if !matches!(self.wavelengths_per_path, 1 | 4) {
+            return Err(format!(
+                "wavelengths per path must be 1 or 4, got {}",
+                self.wavelengths_per_path
+            ));
+        }
+        if let Some(t) = self.time_budget {
+            if t.is_zero() {
+                return Err("time budget must be positive".into());
+            }
+        }
+        if let Some(e) = self.target_error {
+            if !(e.is_finite() && e > 0.0 && e <= 1.0) {
+                return Err(format!("target error must be in (0, 1], got {e}"));
+            }
         }
         if let Exposure::Manual(ev) = self.exposure {
             if !ev.is_finite() {

@@ -12,4 +12,4 @@ mod output;
 
 pub use develop::{Exposure, ParseToneMapError, ToneMap, develop, exposure_scale, srgb_oetf};
 pub use film::{Film, FilmError, NEGATIVE_TOLERANCE, Pixel};
-pub use output::{OutputError, read_exr, write_exr, write_png};
+pub use output::{OutputError, read_exr, write_bytes, write_exr, write_png};

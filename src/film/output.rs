@@ -105,6 +105,11 @@ fn write_atomically(
     result
 }
 
+/// Write `bytes` to `path` atomically (reports, CSV tables, encoded plots).
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_atomically(path, |file| file.write_all(bytes).map_err(io_err(path)))
+}
+
 /// Write a linear Rec. 709 image (row-major, row 0 = top) as a float32 RGB OpenEXR file,
 /// atomically. Values are stored unchanged (no exposure, no clipping).
 pub fn write_exr(

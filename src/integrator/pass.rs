@@ -15,7 +15,9 @@ use crate::spectral::{SampledWavelengths, spectrum_to_xyz};
 
 /// Render samples `first .. first + count` of every pixel into `film`; returns the
 /// counters. The integrator is instantiated for what the scene holds: without media, the
-/// surface-only path tracer (no medium code in the loop) runs.
+/// surface-only path tracer (no medium code in the loop) runs. `wavelengths_per_path` is 4
+/// (hero + 3 rotations) or 1 (the hero only, [`SampledWavelengths::sample_visible_single`]).
+#[allow(clippy::too_many_arguments)]
 pub fn render_pass(
     film: &mut Film,
     scene: &SceneView<'_>,
@@ -24,14 +26,17 @@ pub fn render_pass(
     seed: u64,
     first: u32,
     count: u32,
+    wavelengths_per_path: u32,
 ) -> PathStats {
+    let single = wavelengths_per_path == 1;
     if scene.media.is_empty() {
-        render_pass_with::<false>(film, scene, camera, settings, seed, first, count)
+        render_pass_with::<false>(film, scene, camera, settings, seed, first, count, single)
     } else {
-        render_pass_with::<true>(film, scene, camera, settings, seed, first, count)
+        render_pass_with::<true>(film, scene, camera, settings, seed, first, count, single)
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn render_pass_with<const MEDIA: bool>(
     film: &mut Film,
     scene: &SceneView<'_>,
@@ -40,6 +45,7 @@ fn render_pass_with<const MEDIA: bool>(
     seed: u64,
     first: u32,
     count: u32,
+    single_wavelength: bool,
 ) -> PathStats {
     let (w, h) = (film.width(), film.height());
     film.pixels_mut()
@@ -51,7 +57,12 @@ fn render_pass_with<const MEDIA: bool>(
                 for s in first..first + count {
                     let mut sampler = Sampler::new(x as u32, y as u32, s, seed);
                     let jitter = sampler.next_2d();
-                    let lambda = SampledWavelengths::sample_visible(sampler.next_1d());
+                    let u_lambda = sampler.next_1d();
+                    let lambda = if single_wavelength {
+                        SampledWavelengths::sample_visible_single(u_lambda)
+                    } else {
+                        SampledWavelengths::sample_visible(u_lambda)
+                    };
                     let film_pos = Vec2::new(x as f32, y as f32) + jitter;
                     let ray = camera.generate_ray(film_pos, w, h);
                     let l = li::<MEDIA>(scene, ray, &lambda, &mut sampler, settings, &mut stats);

@@ -94,6 +94,22 @@ impl SampledWavelengths {
         Self { lambda, pdf }
     }
 
+    /// One wavelength per path: the hero, importance-sampled from the visible pdf, with its
+    /// secondaries terminated as [`Self::terminate_secondary`] does (pdfs 0, hero pdf / 4, as
+    /// pbrt-v4 does for dispersion, PBR 4e §4.6.5). The terminated lanes hold the hero
+    /// wavelength too, so every lane sees the same medium and the path tracer's average of
+    /// the per-lane pdf ratios `r_u`, `r_l` (its spectral MIS) equals the hero's own ratio:
+    /// the single-wavelength estimator stays unbiased in chromatic media. The lanes are still
+    /// computed (the spectrum is a fixed 4-lane array), so this costs as much as 4
+    /// wavelengths and only adds colour noise; it exists for the accuracy study.
+    #[inline]
+    pub fn sample_visible_single(u: f32) -> Self {
+        let hero = sample_visible_wavelength(rotated(u, 0));
+        let mut pdf = [0.0; N_WAVELENGTHS];
+        pdf[0] = visible_wavelength_pdf(hero) / N_WAVELENGTHS as f32;
+        Self { lambda: [hero; N_WAVELENGTHS], pdf }
+    }
+
     /// Hero + 3 rotations, uniform on [360, 830] nm; `u ∈ [0, 1)`.
     #[inline]
     pub fn sample_uniform(u: f32) -> Self {
@@ -244,6 +260,21 @@ mod tests {
             chi2 += (count as f64 - e).powi(2) / e;
         }
         assert!(chi2 < 81.4, "χ² = {chi2} with 46 dof (hist {hist:?})");
+    }
+
+    #[test]
+    fn single_wavelength_keeps_only_the_hero() {
+        for u in [0.0, 0.3, 0.77, 0.999] {
+            let s = SampledWavelengths::sample_visible_single(u);
+            let full = SampledWavelengths::sample_visible(u);
+            assert_eq!(s.lambda(0), full.lambda(0), "same hero for u = {u}");
+            assert!(s.secondary_terminated(), "secondaries terminated for u = {u}");
+            // The hero's pdf divided by the lane count (exact division by 4).
+            assert_eq!(s.pdf()[0], full.pdf()[0] / 4.0, "hero pdf / 4 for u = {u}");
+            for i in 1..N_WAVELENGTHS {
+                assert_eq!(s.lambda(i), s.lambda(0), "lane {i} repeats the hero for u = {u}");
+            }
+        }
     }
 
     #[test]
