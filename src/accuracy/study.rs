@@ -35,6 +35,9 @@ pub enum Reference {
     },
     /// A linear EXR of the study's size.
     File(PathBuf),
+    /// An image already in memory (linear Rec. 709, the study's size; e.g. an earlier
+    /// study's reference).
+    Image(Vec<Vec3>),
 }
 
 /// The reference image used.
@@ -163,6 +166,15 @@ pub fn run_study(
                 )));
             }
             ReferenceImage { linear, error_estimate: f64::NAN, spp: 0, seconds: 0.0 }
+        }
+        Reference::Image(linear) => {
+            if linear.len() != w as usize * h as usize {
+                return Err(Error::Settings(format!(
+                    "the reference image has {} pixels, the study renders {w}x{h}",
+                    linear.len()
+                )));
+            }
+            ReferenceImage { linear: linear.clone(), error_estimate: f64::NAN, spp: 0, seconds: 0.0 }
         }
     };
     let ref_y = luminance_image(&reference.linear);
