@@ -281,6 +281,8 @@ fn renderer_for(p: Prepared, settings: RenderSettings) -> Renderer {
 
 /// `brume render`.
 pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
+    // `--time` counts from here: loading the scene is part of the budget.
+    let command_start = Instant::now();
     // Installed first, so a Ctrl-C during loading also stops cleanly.
     let signal = brume::app::StopSignal::default();
     install_ctrlc(&signal);
@@ -311,6 +313,14 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     r.world_mut().insert_resource(signal.clone());
     if !fit.is_empty() {
         r.world_mut().insert_resource(brume::app::FitMediaToScene(fit));
+    }
+    // The renderer counts its budget from its own start: give it what loading left.
+    {
+        let mut s = r.world_mut().resource_mut::<RenderSettings>();
+        if let Some(b) = s.time_budget {
+            let left = b.saturating_sub(command_start.elapsed());
+            s.time_budget = Some(left.max(std::time::Duration::from_millis(1)));
+        }
     }
     let start = Instant::now();
     let bar = if a.quiet || !stderr_is_tty {

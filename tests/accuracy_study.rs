@@ -48,48 +48,48 @@ fn curve(study: &Study, key: &str) -> Vec<(f64, f64)> {
 }
 
 #[test]
-fn error_falls_as_one_over_sqrt_spp_and_max_depth_one_plateaus() {
+fn error_falls_as_one_over_sqrt_spp_and_a_biased_depth_plateaus() {
     // Reference 4096 spp: its relMSE (≈ 0.16·16/4096 ≈ 6e-4, from the 16-spp error) is
-    // under 2 % of the smallest relMSE studied (64 spp, ≈ 0.04), so it barely bends the slope.
+    // ≈ 3 % of the smallest relMSE studied (128 spp, ≈ 0.02), so it barely bends the slope.
     let base = room(16);
     let full = run_study(
         &base,
         &Reference::Render { spp: 4096 },
-        &sweeps(&["spp=1,4,16,64", "max_depth=1,2,16"]),
+        &sweeps(&["spp=2,8,32,128", "max_depth=1,2,16"]),
         2,
         |_| {},
     )
     .expect("study runs");
     assert!(full.results.iter().all(|r| r.bad_samples == 0), "bad samples in the study");
     let slope = log_log_slope(&curve(&full, "spp"));
-    eprintln!("slope {slope}");
     // ±0.15 is the tolerance: 256 pixels × 2 seeds give each relMSE a relative
     // spread of about 6 %, which moves a 4-point slope over a 64× range by ≲ 0.03; what is
     // left covers the gain of the scrambled-Sobol sampler at low spp.
     assert!((slope + 0.5).abs() <= 0.15, "log-log slope of rel. RMSE vs spp = {slope}, want −0.5");
 
-    // max_depth 1 sees only the panel: a large negative bias, well outside its noise.
+    // max_depth 1 sees emitters only, and the camera does not see the panel: all the light
+    // is missing (bias −1).
     let d1 = full.results.iter().find(|r| r.key.name() == "max_depth" && r.value == "1").unwrap();
     assert!(d1.rel_bias.0 < -0.5, "max_depth 1 bias {:?} should be strongly negative", d1.rel_bias);
 
-    // With max_depth 1 the error stops falling with spp: the bias dominates.
+    // With max_depth 2 (direct light only: no interreflection between the albedo-0.75
+    // walls) the error stops falling with spp: the bias dominates.
     let biased = run_study(
-        &room(1),
+        &room(2),
         &Reference::Image(full.reference.linear.clone()),
-        &sweeps(&["spp=1,4,16,64"]),
+        &sweeps(&["spp=2,8,32,128"]),
         2,
         |_| {},
     )
     .expect("biased study runs");
     let flat = log_log_slope(&curve(&biased, "spp"));
-    eprintln!("flat slope {flat}");
-    // A plateau: a 64× increase in spp changes the error by under 10 % (slope −0.5 would
-    // divide it by 8). The panel's pixels are noiseless at depth 1 (direct emission only),
-    // so the error is the missing light alone.
-    assert!(flat.abs() < 0.025, "max_depth 1: slope {flat}, expected a plateau (≈ 0)");
+    // A plateau: |slope| < 0.1 means a 64× increase in spp changes the error by under 35 %
+    // (the unbiased −0.5 divides it by 8); measured ≈ −0.014, the noise part fading under
+    // the fixed bias.
+    assert!(flat.abs() < 0.1, "max_depth 2: slope {flat}, expected a plateau (≈ 0)");
     let e_hi = curve(&biased, "spp").last().unwrap().1;
     let e_full = curve(&full, "spp").last().unwrap().1;
-    assert!(e_hi > 3.0 * e_full, "at 64 spp the biased error {e_hi} should exceed 3× {e_full}");
+    assert!(e_hi > 3.0 * e_full, "at 128 spp the biased error {e_hi} should exceed 3× {e_full}");
 }
 
 #[test]
@@ -127,4 +127,3 @@ fn study_writes_csv_report_and_plot() {
     assert!(w1.rel_mse.0 > w4.rel_mse.0, "1 wavelength should be noisier: {w1:?} vs {w4:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
-

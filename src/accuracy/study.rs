@@ -174,7 +174,12 @@ pub fn run_study(
                     linear.len()
                 )));
             }
-            ReferenceImage { linear: linear.clone(), error_estimate: f64::NAN, spp: 0, seconds: 0.0 }
+            ReferenceImage {
+                linear: linear.clone(),
+                error_estimate: f64::NAN,
+                spp: 0,
+                seconds: 0.0,
+            }
         }
     };
     let ref_y = luminance_image(&reference.linear);

@@ -1,0 +1,161 @@
+//! `brume render --time`, `--target-error` and Ctrl-C: the render stops between passes, the
+//! stats line reports the achieved error estimate, and the estimate is honest.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use brume::app::{FilmBuffer, RenderSettings, Renderer, StopReason};
+use brume::camera::Camera;
+use glam::Vec3;
+
+fn repo(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("brume-budget-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// The stats line's `estimated relative error: X`.
+fn reported_error(stderr: &str) -> Option<f64> {
+    let tail = stderr.split("estimated relative error: ").nth(1)?;
+    tail.split(',').next()?.trim().parse().ok()
+}
+
+#[test]
+fn time_budget_is_honoured_within_25_percent() {
+    let d = scratch("time");
+    let png = d.join("t.png");
+    let budget = 3.0;
+    let start = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_brume"))
+        .args(["render", &repo("scenes/platforms.toml"), "--width", "64", "--height", "36"])
+        .args(["--time", "3s", "-o", png.to_str().unwrap()])
+        .output()
+        .expect("run brume");
+    let wall = start.elapsed().as_secs_f64();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "render failed: {stderr}");
+    assert!(stderr.contains("stopped: time budget reached"), "stop reason: {stderr}");
+    // The whole command (start-up, load, build, passes, output) within 25 % of the budget,
+    // as the issue asks; a 64×36 pass of the default scene takes ≈ 0.1–0.3 s, and the
+    // stopping rule misses by at most half a pass.
+    assert!(
+        (wall - budget).abs() <= 0.25 * budget,
+        "wall {wall:.2} s for a {budget} s budget: {stderr}"
+    );
+    assert!(png.is_file(), "image written");
+    assert!(reported_error(&stderr).is_some_and(|e| e > 0.0), "error estimate: {stderr}");
+}
+
+#[test]
+fn bad_budgets_are_errors_naming_the_flag() {
+    for (args, needle) in [
+        (["--time", "0s"], "--time"),
+        (["--time", "3 parsecs"], "--time"),
+        (["--target-error", "0"], "target error"),
+        (["--target-error", "nan"], "target error"),
+        (["--wavelengths", "3"], "wavelengths"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_brume"))
+            .args(["render", &repo("tests/fixtures/accuracy/room.toml")])
+            .args(args)
+            .args(["-o", "/nonexistent/never.png"])
+            .output()
+            .expect("run brume");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} should fail");
+        assert!(stderr.contains(needle), "{args:?}: `{stderr}` should name `{needle}`");
+        assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    }
+}
+
+fn room(settings: RenderSettings) -> Renderer {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/accuracy/room.toml");
+    let (file, scene) = brume::scene::load_scene_file(&path).expect("room.toml loads");
+    let c = file.camera.expect("camera");
+    let cam = Camera::look_at(
+        Vec3::from(c.position),
+        Vec3::from(c.look_at),
+        Vec3::Y,
+        c.yfov_deg.unwrap_or(40.0).to_radians(),
+    );
+    let mut r = Renderer::new(settings);
+    r.world_mut().insert_resource(brume::app::CameraOverride(cam));
+    r.set_scene(scene);
+    r
+}
+
+fn luminance(r: &Renderer) -> Vec<f64> {
+    let film = &r.world().resource::<FilmBuffer>().0;
+    film.to_linear_srgb().iter().map(|&c| brume::spectral::luminance(c) as f64).collect()
+}
+
+#[test]
+fn target_error_stops_when_reached_and_the_estimate_is_honest() {
+    let base = RenderSettings { width: 16, height: 16, max_depth: 16, ..Default::default() };
+    let target = 0.15;
+    let mut r =
+        room(RenderSettings { spp: 1 << 16, target_error: Some(target), seed: 3, ..base.clone() });
+    let stats = r.run().expect("render");
+    assert_eq!(stats.stop, StopReason::TargetError, "{stats:?}");
+    assert!(stats.error_estimate <= target, "estimate {} above the target", stats.error_estimate);
+    // Stopped as soon as reached: one pass (16 spp here) earlier it was still above.
+    let per_pass = 16;
+    assert!(stats.samples_per_pixel > per_pass, "took only one pass: {stats:?}");
+    let mut earlier =
+        room(RenderSettings { spp: stats.samples_per_pixel - per_pass, seed: 3, ..base.clone() });
+    let e_before = earlier.run().expect("render").error_estimate;
+    assert!(e_before > target, "one pass earlier the estimate {e_before} was already ≤ {target}");
+
+    // Honesty: the estimate against the actual error versus a 32× higher-spp reference
+    // (whose own error, ≈ target/5.7, adds ≈ 1.5 % to the actual error in quadrature).
+    let test = luminance(&r);
+    let mut reference =
+        room(RenderSettings { spp: stats.samples_per_pixel * 32, seed: 99, ..base.clone() });
+    reference.run().expect("reference");
+    let m = brume::accuracy::metrics(&test, &luminance(&reference));
+    let actual = m.rel_mse.sqrt();
+    let ratio = stats.error_estimate / actual;
+    eprintln!("estimate {} actual {actual} ratio {ratio}", stats.error_estimate);
+    // Stated factor: the estimate is within ×/÷ 1.5 of the actual error. It is built from
+    // per-sample variance, which for Owen-scrambled Sobol points can only over-estimate the
+    // error of the mean (measured ≈ 1.05–1.1× on this room), and 256 pixels give the actual
+    // error a relative spread of ≈ 6 %.
+    assert!(
+        (1.0 / 1.5..=1.5).contains(&ratio),
+        "estimate {} vs actual {actual}",
+        stats.error_estimate
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_and_still_writes_the_image() {
+    let d = scratch("ctrlc");
+    let png = d.join("c.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_brume"))
+        .args(["render", &repo("tests/fixtures/accuracy/room.toml"), "--width", "64"])
+        .args(["--height", "64", "--spp", "1000000", "-o", png.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start brume");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+    assert!(killed.is_ok_and(|s| s.success()), "kill -INT failed");
+    let start = Instant::now();
+    let out = child.wait_with_output().expect("wait");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // 130 = 128 + SIGINT: interrupted, but it handled the signal and wrote the image.
+    assert_eq!(out.status.code(), Some(130), "exit status: {stderr}");
+    assert!(stderr.contains("interrupted"), "stats line: {stderr}");
+    assert!(start.elapsed().as_secs_f64() < 5.0, "took too long to stop after Ctrl-C");
+    let img = image::open(&png).expect("the image so far was written and decodes");
+    assert_eq!((img.width(), img.height()), (64, 64));
+    let files = std::fs::read_dir(&d).unwrap().count();
+    assert_eq!(files, 1, "no temporary files left beside the image");
+}
