@@ -12,12 +12,27 @@ use crate::Error;
 use crate::film::write_png;
 
 /// Plot size, px.
-pub const PLOT_SIZE: (u32, u32) = (900, 600);
+pub const PLOT_SIZE: (u32, u32) = (800, 540);
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Settings(format!("{}: cannot draw the plot: {e}", path.display()))
+}
+
+/// A log-axis tick label: only the 1, 2 and 5 of each decade are labelled (the others
+/// crowd the axis), printed without trailing zeros.
+fn tick(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return String::new();
+    }
+    let m = v / 10f64.powf(v.log10().floor());
+    if ![1.0, 2.0, 5.0, 10.0].iter().any(|k| (m - k).abs() < 0.05 * k) {
+        return String::new();
+    }
+    let text = format!("{v:.4}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    text.to_string()
 }
 
 /// Draw the study's error-vs-time plot to `path` (PNG).
@@ -60,8 +75,10 @@ pub fn plot_error_vs_time(study: &Study, path: &Path) -> Result<(), Error> {
             .x_desc("render time, s")
             .y_desc("relative RMSE of luminance")
             .label_style(("sans-serif", 15))
-            .x_label_formatter(&|v| format!("{v:.3}"))
-            .y_label_formatter(&|v| format!("{v:.3}"))
+            .x_labels(20)
+            .y_labels(20)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .draw()
             .map_err(|e| plot_error(path, e))?;
         // The 1/√t guide through the first point of the first sweep.
