@@ -138,7 +138,7 @@ fn target_error_stops_when_reached_and_the_estimate_is_honest() {
 fn ctrl_c_stops_and_still_writes_the_image() {
     let d = scratch("ctrlc");
     let png = d.join("c.png");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_brume"))
+    let child = Command::new(env!("CARGO_BIN_EXE_brume"))
         .args(["render", &repo("tests/fixtures/accuracy/room.toml"), "--width", "64"])
         .args(["--height", "64", "--spp", "1000000", "-o", png.to_str().unwrap()])
         .stderr(std::process::Stdio::piped())
