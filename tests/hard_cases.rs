@@ -230,7 +230,7 @@ fn albedo_zero_is_black_except_emission() {
     // Every bounce off an albedo-0 Lambertian surface carries exactly 0, so the full render
     // is the emitters-only render (same camera rays and wavelengths, same seed).
     assert_eq!(full.linear, emitters_only.linear, "albedo 0 reflected light");
-    assert!(full.linear.iter().any(|p| *p == Vec3::ZERO), "the plane is black");
+    assert!(full.linear.contains(&Vec3::ZERO), "the plane is black");
     assert!(full.linear.iter().any(|p| lum(*p) > 0.0), "the emitter shows");
 }
 
