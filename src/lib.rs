@@ -16,7 +16,8 @@
 //! ```
 //!
 //! Domain modules ([`spectral`], [`sampling`], [`bsdf`], [`geometry`], [`accel`],
-//! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`].
+//! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`]. The
+//! accuracy-versus-time study behind `brume accuracy` is [`accuracy`].
 //!
 //! Plugging in a custom system (here, a Develop post-process that halves the image):
 //!

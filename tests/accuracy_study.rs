@@ -127,3 +127,30 @@ fn study_writes_csv_report_and_plot() {
     assert!(w1.rel_mse.0 > w4.rel_mse.0, "1 wavelength should be noisier: {w1:?} vs {w4:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_accuracy_command_end_to_end() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/accuracy/room.toml");
+    let dir = std::env::temp_dir().join(format!("brume-accuracy-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_brume"))
+            .args(["accuracy", scene.to_str().unwrap(), "-o", dir.to_str().unwrap()])
+            .args(["--width", "8", "--height", "8", "--reference-spp", "32", "--repeats", "2"])
+            .args(extra)
+            .output()
+            .expect("run brume")
+    };
+    let out = run(&["--sweep", "spp=2,4", "--sweep", "max_depth=1,16", "-q"]);
+    assert!(out.status.success(), "accuracy failed: {}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("results.csv")).expect("results.csv");
+    assert_eq!(csv.lines().count(), 5, "header + 4 settings:\n{csv}");
+    for name in ["report.md", "accuracy.png", "reference.png", "max_depth-1.png"] {
+        assert!(dir.join(name).is_file(), "{name} missing");
+    }
+    let bad = run(&["--sweep", "colour=1,2"]);
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success(), "an unknown sweep key must fail");
+    assert!(stderr.contains("unknown sweep key `colour`"), "error names the key: {stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
