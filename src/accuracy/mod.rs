@@ -1,6 +1,6 @@
 //! The accuracy-versus-time study behind `brume accuracy`: render (or read) a reference,
 //! render every value of every sweep with independent seeds, and measure the error against
-//! the reference ([`metrics`]), the render time, and the efficiency 1/(relMSE · t), the
+//! the reference ([`metrics()`](metrics::metrics)), the render time, and the efficiency 1/(relMSE · t), the
 //! figure of merit of Monte Carlo estimators (Veach 1997, §2.5). Writes `results.csv`,
 //! `report.md` with each setting's image beside the reference, and `accuracy.png`.
 //!
