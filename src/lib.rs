@@ -16,7 +16,8 @@
 //! ```
 //!
 //! Domain modules ([`spectral`], [`sampling`], [`bsdf`], [`geometry`], [`accel`],
-//! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`].
+//! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`]. The
+//! accuracy-versus-time study behind `brume accuracy` is [`accuracy`].
 //!
 //! Plugging in a custom system (here, a Develop post-process that halves the image):
 //!
@@ -40,6 +41,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+pub mod accuracy;
 pub mod app;
 pub mod bsdf;
 pub mod camera;
@@ -70,4 +72,7 @@ pub enum Error {
     /// A participating medium could not be built.
     #[error("{0}")]
     Media(String),
+    /// The render was interrupted (Ctrl-C); what was rendered so far was written.
+    #[error("{0}")]
+    Interrupted(String),
 }
