@@ -4,10 +4,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use brume::app::{
-    ActiveCamera, BuildNotes, CameraOverride, Effects, Geometry, LoadReport, Materials,
-    RenderSettings, Renderer,
+    ActiveCamera, BuildNotes, CameraOptions, CameraOverride, Effects, Geometry, LoadReport,
+    Materials, RenderSettings, Renderer,
 };
-use brume::camera::Camera;
+use brume::camera::{Aperture, Camera};
 use brume::film::{Exposure, ToneMap};
 use brume::scene::{self, LightKind, LoadedScene, Projection, SceneFile};
 use clap::Args;
@@ -76,6 +76,30 @@ pub struct RenderArgs {
     /// Render the sky without its sun.
     #[arg(long = "no-sun")]
     pub no_sun: bool,
+    /// Lat-long HDRI environment map (.exr or .hdr, in the `brume sky` convention) as the
+    /// sky, replacing the scene's sky and sun.
+    #[arg(long)]
+    pub envmap: Option<PathBuf>,
+    /// Radiance multiplier of the environment map (≥ 0, default 1).
+    #[arg(long = "envmap-scale")]
+    pub envmap_scale: Option<f32>,
+    /// Rotation of the environment map about +Y, degrees (map azimuth φ appears at
+    /// φ + rotation, from +X toward +Z; default 0).
+    #[arg(long = "envmap-rotation", allow_hyphen_values = true)]
+    pub envmap_rotation: Option<f32>,
+    /// Camera projection: `equirect` (also `latlong`): a full-sphere lat-long panorama from
+    /// the camera's position in world axes (the `brume sky` convention; default image
+    /// height = width / 2); `perspective`: the scene's camera as it is.
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// Thin-lens aperture: an f-number `f/2.8`, or a lens radius (`5mm`, `0.005` = metres);
+    /// `0` = pinhole. An f-number uses the full-frame focal length of the field of view.
+    #[arg(long)]
+    pub aperture: Option<String>,
+    /// Distance to the plane in focus (`3m`, `2.5` = metres); default: the scene file's
+    /// `look_at` distance, else autofocus on the centre pixel.
+    #[arg(long = "focus-distance")]
+    pub focus_distance: Option<String>,
     /// Keep a glTF directional light as a separate lamp even when the sky has a sun (by
     /// default the first directional light is the sun and sets its direction).
     #[arg(long = "keep-sun-lamp")]
@@ -214,11 +238,62 @@ fn camera_override(p: &Prepared) -> Option<Camera> {
     Some(cam)
 }
 
-fn renderer_for(p: Prepared, settings: RenderSettings) -> Renderer {
+/// Parses `--aperture`: `f/N` (f-number) or a length (lens radius).
+fn parse_aperture(text: &str) -> Result<Aperture, String> {
+    let t = text.trim();
+    let a = if let Some(n) = t.strip_prefix("f/").or_else(|| t.strip_prefix("F/")) {
+        let n: f32 = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("--aperture `{text}`: `{n}` is not an f-number"))?;
+        Aperture::FNumber { n, focal_length_m: None }
+    } else {
+        Aperture::Radius(scene::medium::parse_length(t).map_err(|e| format!("--aperture: {e}"))?)
+    };
+    a.validate().map_err(|e| format!("--aperture `{text}`: {e}"))?;
+    Ok(a)
+}
+
+/// Camera options: the scene file's `[camera]` lens keys, overridden by the flags.
+fn camera_options(p: &Prepared, a: Option<&RenderArgs>) -> Result<CameraOptions, brume::Error> {
+    let bad = brume::Error::Settings;
+    let mut o = CameraOptions::default();
+    if let Some(c) = p.file.as_ref().and_then(|f| f.camera.as_ref()) {
+        let l = c.lens_options();
+        o.equirect = l.equirect;
+        o.aperture = l.aperture;
+        o.focus_distance_m = Some(l.focus_distance_m);
+    }
+    let Some(a) = a else { return Ok(o) };
+    if let Some(kind) = &a.camera {
+        o.equirect = scene::scene_file::parse_equirect(kind).ok_or_else(|| {
+            bad(format!(
+                "--camera: unknown projection \"{kind}\" (expected perspective or equirect)"
+            ))
+        })?;
+    }
+    if let Some(text) = &a.aperture {
+        o.aperture = Some(parse_aperture(text).map_err(bad)?);
+    }
+    if let Some(text) = &a.focus_distance {
+        let d =
+            scene::medium::parse_length(text).map_err(|e| bad(format!("--focus-distance: {e}")))?;
+        if !(d > 0.0) {
+            return Err(bad(format!("--focus-distance `{text}` must be > 0")));
+        }
+        o.focus_distance_m = Some(d);
+    }
+    Ok(o)
+}
+
+fn renderer_for(p: Prepared, settings: RenderSettings, options: CameraOptions) -> Renderer {
     let cam = camera_override(&p);
     let mut r = Renderer::new(settings);
     if let Some(c) = cam {
         r.world_mut().insert_resource(CameraOverride(c));
+    }
+    if options != CameraOptions::default() {
+        r.world_mut().insert_resource(options);
     }
     r.set_scene(p.loaded);
     r
@@ -237,6 +312,14 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     }
     apply_sky_flags(&mut prepared.loaded, &a)?;
     let mut settings = settings_for(&prepared, Some(&a))?;
+    let options = camera_options(&prepared, Some(&a))?;
+    // A lat-long panorama is 2:1 unless a height is given.
+    if options.equirect
+        && a.height.is_none()
+        && prepared.file.as_ref().is_none_or(|f| f.render.height.is_none())
+    {
+        settings.height = (settings.width / 2).max(1);
+    }
     let output = a.output.clone().unwrap_or_else(|| crate::default_output(&a.scene));
     if output.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         settings.exr = Some(output);
@@ -248,7 +331,7 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     }
     settings.keep_sun_lamp = a.keep_sun_lamp;
     let (w, h, spp) = (settings.width, settings.height, settings.spp);
-    let mut r = renderer_for(prepared, settings);
+    let mut r = renderer_for(prepared, settings, options);
     if !fit.is_empty() {
         r.world_mut().insert_resource(brume::app::FitMediaToScene(fit));
     }
@@ -301,6 +384,7 @@ fn apply_sky_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), brume
     {
         loaded.sky = Some(sky);
     }
+    apply_envmap_flags(loaded, a)?;
     if a.sun_elevation.is_some() || a.sun_azimuth.is_some() {
         loaded.sun =
             scene::sun_from_flags(a.sun_elevation, a.sun_azimuth, a.no_sun).map_err(bad)?;
@@ -320,10 +404,58 @@ fn apply_sky_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), brume
     Ok(())
 }
 
+/// `--envmap FILE [--envmap-scale S] [--envmap-rotation DEG]`: an envmap sky. The scale and
+/// rotation flags alone adjust the scene's own envmap.
+fn apply_envmap_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), brume::Error> {
+    let bad = brume::Error::Settings;
+    let Some(path) = &a.envmap else {
+        if a.envmap_scale.is_none() && a.envmap_rotation.is_none() {
+            return Ok(());
+        }
+        let Some(scene::SkyDesc {
+            model: scene::SkyModelDesc::EnvMap { scale, rotation_deg, .. },
+            ..
+        }) = &mut loaded.sky
+        else {
+            let flag =
+                if a.envmap_scale.is_some() { "--envmap-scale" } else { "--envmap-rotation" };
+            return Err(bad(format!(
+                "{flag}: needs --envmap FILE (or a scene with an envmap sky)"
+            )));
+        };
+        brume::sky::envmap::check_envmap_options(
+            a.envmap_scale.unwrap_or(*scale),
+            a.envmap_rotation.unwrap_or(*rotation_deg),
+        )
+        .map_err(|m| bad(format!("--envmap-scale/--envmap-rotation: {m}")))?;
+        *scale = a.envmap_scale.unwrap_or(*scale);
+        *rotation_deg = a.envmap_rotation.unwrap_or(*rotation_deg);
+        return Ok(());
+    };
+    if a.sky.is_some() {
+        return Err(bad("--envmap and --sky are exclusive: the map is the sky".into()));
+    }
+    let params = scene::sky_spec::SkyParams {
+        model: Some(scene::sky_spec::SkyModelKind::EnvMap),
+        path: Some(path.display().to_string()),
+        scale: a.envmap_scale,
+        rotation_deg: a.envmap_rotation,
+        ..Default::default()
+    };
+    let desc = params
+        .build(&scene::sky_spec::SKY_FLAG_KEYS)
+        .map_err(|e| bad(format!("{}: {}", e.key, e.message)))?;
+    loaded.sky = Some(desc);
+    // The map carries its own sun: the scene's sun position is not used.
+    loaded.sun = None;
+    Ok(())
+}
+
 /// `brume info`.
 pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     let prepared = load(&a.scene)?;
     let settings = settings_for(&prepared, None)?;
+    let options = camera_options(&prepared, None)?;
     let l = &prepared.loaded;
     let i = &l.info;
     println!("scene: {}", a.scene.display());
@@ -414,7 +546,7 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     for w in &i.warnings {
         println!("warning: {w}");
     }
-    let mut r = renderer_for(prepared, settings);
+    let mut r = renderer_for(prepared, settings, options);
     r.prepare()?;
     let w = r.world();
     println!("camera: {}", w.resource::<ActiveCamera>().0.source);

@@ -70,4 +70,7 @@ pub enum Error {
     /// A participating medium could not be built.
     #[error("{0}")]
     Media(String),
+    /// An environment map could not be loaded.
+    #[error("{0}")]
+    EnvMap(#[from] sky::EnvMapError),
 }

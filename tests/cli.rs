@@ -260,3 +260,71 @@ fn fog_flag_fills_the_scene_and_is_lit() {
     ]);
     assert_eq!(bad.status.code(), Some(1), "a bad --fog spec is an error");
 }
+
+#[test]
+fn envmap_and_camera_flags_end_to_end() {
+    let d = scratch("envcam");
+    let sky = d.join("sky.exr");
+    let out = brume(&["sky", "--width", "64", "--no-sun", "-o", sky.to_str().unwrap()]);
+    assert!(out.status.success(), "brume sky: {}", String::from_utf8_lossy(&out.stderr));
+    // An equirectangular render under the map: 2:1 by default.
+    let pano = d.join("pano.exr");
+    let out = brume(&[
+        "render",
+        &repo("tests/fixtures/good/triangle.gltf"),
+        "--envmap",
+        sky.to_str().unwrap(),
+        "--envmap-rotation",
+        "-30",
+        "--camera",
+        "equirect",
+        "--width",
+        "32",
+        "--spp",
+        "2",
+        "-q",
+        "-o",
+        pano.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "envmap render: {}", String::from_utf8_lossy(&out.stderr));
+    let (w, h, px) = brume::film::read_exr(&pano).expect("read panorama");
+    assert_eq!((w, h), (32, 16), "equirect default size");
+    assert!(px.iter().any(|c| c.max_element() > 0.0), "the map lights the panorama");
+    // Depth of field flags.
+    let dof = d.join("dof.png");
+    let out = brume(&[
+        "render",
+        &repo("tests/fixtures/good/triangle.gltf"),
+        "--aperture",
+        "f/2",
+        "--focus-distance",
+        "3m",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--spp",
+        "2",
+        "-o",
+        dof.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "dof render: {stderr}");
+    assert!(stderr.contains("depth of field"), "a note reports the lens: {stderr}");
+    // Bad inputs: one clear line naming the culprit, exit 1, no output file.
+    let png = d.join("never.png");
+    let tri = repo("tests/fixtures/good/triangle.gltf");
+    let bad_map = repo("tests/fixtures/bad/envmap_not_2to1.exr");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--envmap", &bad_map], "envmap_not_2to1.exr"),
+        (&["--envmap", "/nonexistent/map.hdr"], "map.hdr"),
+        (&["--aperture", "f/zero"], "--aperture"),
+        (&["--camera", "fisheye"], "--camera"),
+    ];
+    for (extra, name) in cases {
+        let mut args = vec!["render", &tri, "--spp", "1", "--width", "4", "--height", "4"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["-o", png.to_str().unwrap()]);
+        assert_clean_failure(&args, name, &png);
+    }
+}

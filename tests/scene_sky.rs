@@ -217,6 +217,12 @@ fn bad_sky_toml_fixtures_name_the_key() {
     assert!(m.contains("95"), "shows the value: {m}");
     let m = expect_sky_err("bad/sun_bad_date.toml", "sun.date");
     assert!(m.contains("2024-13-01") && m.contains("month"), "shows the value: {m}");
+    let m = expect_sky_err("bad/sky_envmap_missing.toml", "sky.path");
+    assert!(m.contains("no_such_sky.exr"), "names the map: {m}");
+    let m = expect_sky_err("bad/sky_envmap_negative_scale.toml", "sky.scale");
+    assert!(m.contains("-2"), "shows the value: {m}");
+    let m = expect_sky_err("bad/sky_envmap_no_path.toml", "sky.path");
+    assert!(m.contains(".exr or .hdr"), "says what is needed: {m}");
 }
 
 #[test]

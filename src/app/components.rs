@@ -91,6 +91,19 @@ pub struct LoadReport(pub SceneInfo);
 #[derive(Resource, Debug, Clone)]
 pub struct CameraOverride(pub Camera);
 
+/// Camera options applied to whichever camera Build chooses (the scene file's `[camera]`
+/// lens keys, `--camera`, `--aperture`, `--focus-distance`). Default: nothing changes.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct CameraOptions {
+    /// Replace the projection by the equirectangular panorama (same position; world axes).
+    pub equirect: bool,
+    /// Thin-lens aperture; `None` = pinhole.
+    pub aperture: Option<crate::camera::Aperture>,
+    /// Focus distance, m, > 0 (may be +∞); `None` = autofocus (the first surface along the
+    /// centre ray; infinity when it hits nothing).
+    pub focus_distance_m: Option<f32>,
+}
+
 /// Uniform background radiance, linear Rec.709 in film units (RGB (1,1,1) has film
 /// luminance 1). Absent: black.
 #[derive(Resource, Debug, Clone, Copy)]

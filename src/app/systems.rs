@@ -168,6 +168,10 @@ pub fn build_sky(
             commands.insert_resource(SkyInfo(Some(format!("uniform sky {rgb:?} (film units)"))));
             return;
         }
+        SkyModelDesc::EnvMap { path, scale, rotation_deg } => {
+            build_envmap_sky(&mut commands, &path, scale, rotation_deg, sun.is_some(), &mut notes);
+            return;
+        }
         SkyModelDesc::Preetham => SkyModelKind::Preetham,
         SkyModelDesc::HosekWilkie => SkyModelKind::HosekWilkie,
         SkyModelDesc::PerezClearness { epsilon, delta } => {
@@ -272,33 +276,154 @@ pub fn build_sky(
     })));
 }
 
+/// The envmap branch of [`build_sky`]: load the map into a sky table (no sun light: the
+/// map's own bright texels are the sun; directional lights stay lights).
+fn build_envmap_sky(
+    commands: &mut Commands,
+    path: &std::path::Path,
+    scale: f32,
+    rotation_deg: f32,
+    scene_has_sun: bool,
+    notes: &mut BuildNotes,
+) {
+    match crate::sky::load_envmap(path, scale, rotation_deg) {
+        Ok((table, stats)) => {
+            if stats.table_size != stats.source_size {
+                notes.0.push(format!(
+                    "environment map {} box-filtered from {}×{} to {}×{} texels",
+                    path.display(),
+                    stats.source_size.0,
+                    stats.source_size.1,
+                    stats.table_size.0,
+                    stats.table_size.1
+                ));
+            }
+            if stats.desaturated > 0 {
+                notes.0.push(format!(
+                    "environment map {}: {} out-of-gamut texels (a negative component) were desaturated towards their luminance",
+                    path.display(),
+                    stats.desaturated
+                ));
+            }
+            if scene_has_sun {
+                notes.0.push(
+                    "the scene's sun is not used: the environment map carries its own".into(),
+                );
+            }
+            commands.insert_resource(SkyInfo(Some(format!(
+                "environment map {} ({}×{}, scale {scale}, rotation {rotation_deg}°)",
+                path.display(),
+                stats.table_size.0,
+                stats.table_size.1
+            ))));
+            commands
+                .insert_resource(PendingSky(Some(crate::lights::SkyLight { table, sun: None })));
+        }
+        Err(e) => commands.insert_resource(PipelineError(Error::EnvMap(e))),
+    }
+}
+
 /// Build: choose the camera: an explicit override, else the first camera of the scene,
-/// else one that frames the geometry.
+/// else one that frames the geometry; then apply [`CameraOptions`] (projection, lens).
+///
+/// A glTF perspective camera keeps its vertical field of view `yfov` whatever the image
+/// aspect; the horizontal field of view follows the image (`2·atan(aspect·tan(yfov/2))`).
+/// Its `aspectRatio` only sets the default image height (`brume render`); when the image
+/// aspect differs from it, a note says so (the view is then wider or narrower than the
+/// author's, never stretched).
 pub fn choose_camera(
     mut commands: Commands,
     over: Option<Res<CameraOverride>>,
+    options: Option<Res<CameraOptions>>,
     cameras: Query<&SceneCamera>,
     geometry: Res<Geometry>,
     settings: Res<RenderSettings>,
+    mut notes: ResMut<BuildNotes>,
 ) {
     let aspect = settings.width as f32 / settings.height as f32;
-    let camera = if let Some(c) = over {
+    let mut camera = if let Some(c) = over {
         c.0.clone()
     } else if let Some(c) = cameras.iter().next() {
         let projection = match c.0.projection {
-            Projection::Perspective { yfov, .. } => CameraProjection::Perspective { yfov },
+            Projection::Perspective { yfov, aspect: Some(a) } => {
+                if (a / aspect - 1.0).abs() > 1e-3 {
+                    notes.0.push(format!(
+                        "camera '{}': its aspect ratio {a:.4} differs from the image's {aspect:.4}: the vertical field of view {:.2}° is kept, the horizontal one follows the image",
+                        c.0.name,
+                        yfov.to_degrees()
+                    ));
+                }
+                CameraProjection::Perspective { yfov }
+            }
+            Projection::Perspective { yfov, aspect: None } => {
+                CameraProjection::Perspective { yfov }
+            }
             Projection::Orthographic { ymag, .. } => CameraProjection::Orthographic { ymag },
         };
         Camera {
             transform: c.0.transform,
             projection,
             source: format!("scene camera '{}'", c.0.name),
+            lens: None,
         }
     } else {
         let (lo, hi) = geometry.0.bounds;
         Camera::frame_bounds(lo, hi, aspect)
     };
+    if let Some(o) = options {
+        apply_camera_options(&mut camera, &o, &geometry.0, &mut notes);
+    }
     commands.insert_resource(ActiveCamera(camera));
+}
+
+/// Apply `--camera` / `--aperture` / `--focus-distance` (and their scene-file keys).
+fn apply_camera_options(
+    camera: &mut Camera,
+    o: &CameraOptions,
+    geometry: &SceneGeometry,
+    notes: &mut BuildNotes,
+) {
+    if o.equirect {
+        camera.projection = CameraProjection::Equirectangular;
+        camera.source.push_str(", equirectangular (lat-long, world axes)");
+        if o.aperture.is_some() {
+            notes.0.push("the equirectangular camera has no lens: --aperture is ignored".into());
+        }
+        return;
+    }
+    let Some(aperture) = o.aperture else { return };
+    let radius = match aperture.radius_m(&camera.projection) {
+        Ok(r) => r,
+        Err(m) => {
+            notes.0.push(format!("depth of field off: {m}"));
+            return;
+        }
+    };
+    if !(radius > 0.0) {
+        return;
+    }
+    let (focus, how) = match o.focus_distance_m {
+        Some(d) => (d, "given"),
+        None => {
+            // Autofocus: the first surface along the centre (pinhole) ray; the centre ray
+            // runs along the camera axis, so t is the focus-plane distance.
+            let mut c = camera.clone();
+            c.lens = None;
+            let (w, h) = (1000, 1000);
+            let ray = c.generate_ray(glam::Vec2::new(500.0, 500.0), w, h);
+            match geometry.intersect(&ray) {
+                Some(hit) if hit.t.is_finite() && hit.t > 0.0 => {
+                    (hit.t, "autofocus on the centre pixel")
+                }
+                _ => (f32::INFINITY, "autofocus: nothing under the centre pixel"),
+            }
+        }
+    };
+    camera.lens = Some(crate::camera::ThinLens { radius_m: radius, focus_distance_m: focus });
+    notes.0.push(format!(
+        "depth of field: aperture radius {:.2} mm, focus distance {focus:.3} m ({how})",
+        radius * 1e3
+    ));
 }
 
 /// Build: gather lights; add the default sun when the scene has no light at all.

@@ -1,12 +1,113 @@
-//! Cameras: pinhole perspective and orthographic projections that turn film positions
-//! into world-space rays, plus automatic framing of a scene's bounds.
+//! Cameras: perspective and orthographic projections (pinhole or thin lens) and an
+//! equirectangular (lat-long) panorama, which turn film positions into world-space rays,
+//! plus automatic framing of a scene's bounds.
 //!
 //! Convention (glTF 2.0 §3.10): the camera looks down its local −Z with +Y up; film
 //! coordinates have (0, 0) at the top-left corner and grow right and down.
+//!
+//! **Thin lens** ([`ThinLens`], PBR 4e §5.2.3): a lens of radius `radius_m` in the camera's
+//! z = 0 plane, focused on the plane z = −`focus_distance_m`. The pinhole ray through a film
+//! position meets the focus plane at p_f; the thin-lens ray starts at a point p_l of the lens,
+//! drawn uniformly over the disc with Shirley–Chiu concentric mapping, and goes through
+//! p_f. Points on the focus plane are therefore sharp (every lens point sees them at the
+//! pinhole position), and a point at depth z is spread over a disc of radius
+//! `radius_m · |1/focus − 1/z|` in units of the pinhole image plane at distance 1 (the
+//! thin-lens circle of confusion, PBR 4e eq. 5.3 in image-plane units). A lens of radius 0
+//! is exactly the pinhole camera. The field of view is that of the pinhole (the film is
+//! scaled with focus, as in pbrt), so focusing does not zoom.
+//!
+//! **Equirectangular** ([`CameraProjection::Equirectangular`]): a full-sphere lat-long image
+//! from the camera's position in exactly the convention of `brume sky` and `--envmap`:
+//! film u = x/W → azimuth φ = 2πu from +X towards +Z, v = y/H → polar angle θ = πv from +Y,
+//! direction (sin θ cos φ, cos θ, sin θ sin φ) — in *world* axes, whatever way the camera
+//! looks, so a render is a lat-long environment map of the scene seen from that point (a
+//! 2:1 image gives square texels). It has no lens.
 
 use glam::{Mat4, Vec2, Vec3};
 
 use crate::geometry::Ray;
+use crate::sampling::{Sampler, sample_uniform_disk_concentric};
+
+/// A thin lens for depth of field (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinLens {
+    /// Lens (aperture) radius, m, finite and ≥ 0 (0 = pinhole).
+    pub radius_m: f32,
+    /// Distance from the lens to the plane in focus, m, > 0 (may be +∞: focus at infinity).
+    pub focus_distance_m: f32,
+}
+
+impl ThinLens {
+    /// Full-frame (36 × 24 mm) sensor height, m: the reference for f-numbers when a camera
+    /// gives only a field of view (a glTF camera has no focal length).
+    pub const SENSOR_HEIGHT_M: f32 = 0.024;
+
+    /// Focal length (m) that a camera of vertical field of view `yfov` (radians) has on a
+    /// full-frame sensor: `f = (h/2) / tan(yfov/2)`, h = 24 mm.
+    pub fn full_frame_focal_length_m(yfov: f32) -> f32 {
+        0.5 * Self::SENSOR_HEIGHT_M / (0.5 * yfov).tan()
+    }
+
+    /// Aperture radius of f-number `n` at focal length `focal_length_m`: the entrance pupil
+    /// diameter is f/N, so the radius is `f / (2N)`.
+    pub fn radius_from_f_number(n: f32, focal_length_m: f32) -> f32 {
+        focal_length_m / (2.0 * n)
+    }
+}
+
+/// How a user gives the aperture: a lens radius, or an f-number.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Aperture {
+    /// Lens radius, m, finite and ≥ 0 (0 = pinhole).
+    Radius(f32),
+    /// f-number N (> 0, finite), at `focal_length_m` (m, > 0) or, when `None`, at the
+    /// full-frame focal length of the camera's vertical field of view
+    /// ([`ThinLens::full_frame_focal_length_m`]).
+    FNumber {
+        /// f-number N.
+        n: f32,
+        /// Focal length, m.
+        focal_length_m: Option<f32>,
+    },
+}
+
+impl Aperture {
+    /// Lens radius in metres for a camera with `projection`; `Err` explains why not (an
+    /// f-number on an orthographic camera without a focal length).
+    pub fn radius_m(&self, projection: &CameraProjection) -> Result<f32, String> {
+        match *self {
+            Aperture::Radius(r) => Ok(r),
+            Aperture::FNumber { n, focal_length_m: Some(f) } => {
+                Ok(ThinLens::radius_from_f_number(n, f))
+            }
+            Aperture::FNumber { n, focal_length_m: None } => match *projection {
+                CameraProjection::Perspective { yfov } => {
+                    Ok(ThinLens::radius_from_f_number(n, ThinLens::full_frame_focal_length_m(yfov)))
+                }
+                _ => Err(format!(
+                    "f/{n} needs a focal length on a camera without a field of view (give \
+                     an aperture radius or a focal length)"
+                )),
+            },
+        }
+    }
+
+    /// Check the ranges (radius ≥ 0, N > 0, focal length > 0, all finite).
+    pub fn validate(&self) -> Result<(), String> {
+        match *self {
+            Aperture::Radius(r) if !(r.is_finite() && r >= 0.0) => {
+                Err(format!("aperture radius {r} m must be finite and ≥ 0"))
+            }
+            Aperture::FNumber { n, .. } if !(n.is_finite() && n > 0.0) => {
+                Err(format!("f-number {n} must be finite and > 0"))
+            }
+            Aperture::FNumber { focal_length_m: Some(f), .. } if !(f.is_finite() && f > 0.0) => {
+                Err(format!("focal length {f} m must be finite and > 0"))
+            }
+            _ => Ok(()),
+        }
+    }
+}
 
 /// Projection of the active camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,6 +123,8 @@ pub enum CameraProjection {
         /// Half height, m.
         ymag: f32,
     },
+    /// Full-sphere lat-long panorama in world axes (the `brume sky` convention; module docs).
+    Equirectangular,
 }
 
 /// The camera that renders the image.
@@ -33,6 +136,9 @@ pub struct Camera {
     pub projection: CameraProjection,
     /// Where it came from, for `brume info` ("glTF camera 'x'", "scene file", "auto").
     pub source: String,
+    /// Thin lens for depth of field; `None` (or radius 0) = pinhole. Ignored by the
+    /// equirectangular projection.
+    pub lens: Option<ThinLens>,
 }
 
 impl Camera {
@@ -57,6 +163,7 @@ impl Camera {
             ),
             projection: CameraProjection::Perspective { yfov },
             source: "look-at".into(),
+            lens: None,
         }
     }
 
@@ -91,24 +198,79 @@ impl Camera {
         -self.transform.z_axis.truncate().normalize_or(Vec3::Z)
     }
 
-    /// Ray through film position `film` (pixels, continuous) of a `width × height` image.
+    /// The active lens: `Some` only for a radius > 0 on a projection that has a lens.
+    #[inline]
+    fn active_lens(&self) -> Option<ThinLens> {
+        match self.projection {
+            CameraProjection::Equirectangular => None,
+            _ => self.lens.filter(|l| l.radius_m > 0.0),
+        }
+    }
+
+    /// Ray through film position `film` (pixels, continuous) of a `width × height` image,
+    /// drawing the lens sample from `sampler` only when the camera has a lens (so pinhole
+    /// renders use exactly the sample dimensions they always did).
+    #[inline]
+    pub fn generate_ray_sampled(
+        &self,
+        film: Vec2,
+        width: u32,
+        height: u32,
+        sampler: &mut Sampler,
+    ) -> Ray {
+        let u_lens = if self.active_lens().is_some() { sampler.next_2d() } else { Vec2::ZERO };
+        self.generate_ray_lens(film, width, height, u_lens)
+    }
+
+    /// Pinhole ray through film position `film` (pixels, continuous) of a `width × height`
+    /// image: the ray through the lens centre.
     #[inline]
     pub fn generate_ray(&self, film: Vec2, width: u32, height: u32) -> Ray {
+        self.generate_ray_lens(film, width, height, Vec2::splat(0.5))
+    }
+
+    /// Ray through film position `film` and lens sample `u_lens` ∈ [0, 1)² (mapped
+    /// concentrically onto the lens disc; (0.5, 0.5) is the lens centre).
+    #[inline]
+    pub fn generate_ray_lens(&self, film: Vec2, width: u32, height: u32, u_lens: Vec2) -> Ray {
         let (w, h) = (width as f32, height as f32);
         let aspect = w / h;
         // Normalised device coordinates in [-1, 1], +y up.
         let ndc = Vec2::new(2.0 * film.x / w - 1.0, 1.0 - 2.0 * film.y / h);
+        let lens = self.active_lens();
+        // Lens point (camera space, z = 0) and 1/focus distance.
+        let (p_lens, inv_focus) = match lens {
+            Some(l) => (
+                (l.radius_m * sample_uniform_disk_concentric(u_lens)).extend(0.0),
+                1.0 / l.focus_distance_m,
+            ),
+            None => (Vec3::ZERO, 0.0),
+        };
         match self.projection {
             CameraProjection::Perspective { yfov } => {
                 let t = (0.5 * yfov).tan();
-                let d_cam = Vec3::new(ndc.x * t * aspect, ndc.y * t, -1.0).normalize();
-                let o = self.transform.transform_point3(Vec3::ZERO);
-                Ray::new(o, self.transform.transform_vector3(d_cam).normalize())
+                // Pinhole direction scaled to z = −1: its focus-plane point is d·focus, so
+                // (p_f − p_lens)/focus = d − p_lens/focus (finite for focus = ∞).
+                let d_cam = Vec3::new(ndc.x * t * aspect, ndc.y * t, -1.0);
+                let d = if lens.is_some() { d_cam - p_lens * inv_focus } else { d_cam };
+                let o = self.transform.transform_point3(p_lens);
+                Ray::new(o, self.transform.transform_vector3(d.normalize()).normalize())
             }
             CameraProjection::Orthographic { ymag } => {
                 let o_cam = Vec3::new(ndc.x * ymag * aspect, ndc.y * ymag, 0.0);
-                let o = self.transform.transform_point3(o_cam);
-                Ray::new(o, self.forward())
+                if lens.is_none() {
+                    let o = self.transform.transform_point3(o_cam);
+                    return Ray::new(o, self.forward());
+                }
+                let d = (Vec3::NEG_Z - p_lens * inv_focus).normalize();
+                let o = self.transform.transform_point3(o_cam + p_lens);
+                Ray::new(o, self.transform.transform_vector3(d).normalize())
+            }
+            CameraProjection::Equirectangular => {
+                let (u, v) = (film.x / w, film.y / h);
+                let (st, ct) = (std::f32::consts::PI * v.clamp(0.0, 1.0)).sin_cos();
+                let (sp, cp) = (std::f32::consts::TAU * u).sin_cos();
+                Ray::new(self.position(), Vec3::new(st * cp, ct, st * sp))
             }
         }
     }

@@ -53,7 +53,7 @@ fn render_pass_with<const MEDIA: bool>(
                     let jitter = sampler.next_2d();
                     let lambda = SampledWavelengths::sample_visible(sampler.next_1d());
                     let film_pos = Vec2::new(x as f32, y as f32) + jitter;
-                    let ray = camera.generate_ray(film_pos, w, h);
+                    let ray = camera.generate_ray_sampled(film_pos, w, h, &mut sampler);
                     let l = li::<MEDIA>(scene, ray, &lambda, &mut sampler, settings, &mut stats);
                     px.add_sample(spectrum_to_xyz(l, &lambda));
                 }

@@ -231,20 +231,22 @@ impl LightSet {
         let (mut sky_index, mut sun_index) = (None, None);
         let sky = sky.map(|mut s| {
             let area = std::f32::consts::PI * radius * radius;
-            // Sky power: horizontal irradiance (luminance) over the scene's cross-section,
-            // from a coarse quadrature of the table.
-            let (nt, np) = (32usize, 64usize);
+            // Sky power: irradiance (luminance) on both faces of a horizontal plane over the
+            // scene's cross-section, from a coarse quadrature of the table. Analytic skies
+            // are black below the horizon (their lower half adds exactly 0); environment
+            // maps also light from below.
+            let (nt, np) = (64usize, 64usize);
             let mut e = 0.0f32;
             for i in 0..nt {
-                let theta = (i as f32 + 0.5) / nt as f32 * std::f32::consts::FRAC_PI_2;
-                let d_omega = (std::f32::consts::FRAC_PI_2 / nt as f32)
+                let theta = (i as f32 + 0.5) / nt as f32 * std::f32::consts::PI;
+                let d_omega = (std::f32::consts::PI / nt as f32)
                     * (std::f32::consts::TAU / np as f32)
                     * theta.sin();
                 for j in 0..np {
                     let phi = (j as f32 + 0.5) / np as f32 * std::f32::consts::TAU;
                     let w =
                         Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
-                    e += s.table.luminance(w) * theta.cos() * d_omega;
+                    e += s.table.luminance(w) * theta.cos().abs() * d_omega;
                 }
             }
             if e > 0.0 && e.is_finite() {

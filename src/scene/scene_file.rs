@@ -96,6 +96,14 @@ pub struct SkySection {
     pub diffuse_horizontal: Option<f32>,
     /// Uniform (required there): linear RGB radiance in film units, each ≥ 0.
     pub color: Option<[f32; 3]>,
+    /// Envmap (required there): the lat-long map, `.exr` or `.hdr`, relative to the scene
+    /// file.
+    pub path: Option<String>,
+    /// Envmap: radiance multiplier, finite and ≥ 0 (default 1).
+    pub scale: Option<f32>,
+    /// Envmap: rotation about +Y in degrees (map azimuth φ appears at φ + rotation;
+    /// default 0).
+    pub rotation_deg: Option<f32>,
 }
 
 fn sky_err(section: &str) -> impl Fn(SkyError) -> K + '_ {
@@ -111,7 +119,7 @@ impl SkySection {
                 key: "sky.model".into(),
                 message: format!(
                     "unknown sky model \"{name}\" (expected preetham, perez, hosek-wilkie, \
-                     uniform or none)"
+                     uniform, envmap or none)"
                 ),
             })?),
         };
@@ -124,6 +132,9 @@ impl SkySection {
             direct_normal: self.direct_normal,
             diffuse_horizontal: self.diffuse_horizontal,
             color: self.color,
+            path: self.path.clone(),
+            scale: self.scale,
+            rotation_deg: self.rotation_deg,
         }
         .build(&SKY_TOML_KEYS)
         .map_err(sky_err("sky"))
@@ -267,6 +278,62 @@ pub struct CameraSection {
     pub up: Option<[f32; 3]>,
     /// Vertical field of view, degrees, in (0, 180) (default 40).
     pub yfov_deg: Option<f32>,
+    /// `perspective` (default) or `equirect` (also `equirectangular`, `latlong`): a
+    /// full-sphere lat-long panorama from `position` in world axes (`look_at` is then
+    /// unused but still required).
+    pub projection: Option<String>,
+    /// Thin-lens aperture radius, m, ≥ 0 (0 = pinhole; default pinhole). Not with `f_number`.
+    pub aperture_radius: Option<f32>,
+    /// Thin-lens aperture as an f-number N > 0 (radius = f / 2N). Not with `aperture_radius`.
+    pub f_number: Option<f32>,
+    /// Focal length for `f_number`, mm, > 0 (default: the full-frame equivalent of
+    /// `yfov_deg`, f = 12 mm / tan(yfov/2)).
+    pub focal_length_mm: Option<f32>,
+    /// Distance to the plane in focus, m, > 0 (default: the distance to `look_at`).
+    pub focus_distance: Option<f32>,
+}
+
+/// Lens and projection options of a `[camera]` section (already validated).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraLensOptions {
+    /// `projection = "equirect"`.
+    pub equirect: bool,
+    /// `aperture_radius` (m) or `f_number` (+ `focal_length_mm`); `None` = pinhole.
+    pub aperture: Option<crate::camera::Aperture>,
+    /// `focus_distance`, else the distance from `position` to `look_at`, m.
+    pub focus_distance_m: f32,
+}
+
+/// Parses a camera projection name: `Some(true)` for the equirectangular names
+/// (`equirect`, `equirectangular`, `latlong`, `lat-long`), `Some(false)` for `perspective`,
+/// `None` otherwise (case-insensitive).
+pub fn parse_equirect(name: &str) -> Option<bool> {
+    match name.trim().to_ascii_lowercase().as_str() {
+        "equirect" | "equirectangular" | "latlong" | "lat-long" => Some(true),
+        "perspective" => Some(false),
+        _ => None,
+    }
+}
+
+impl CameraSection {
+    /// The section's lens and projection options.
+    pub fn lens_options(&self) -> CameraLensOptions {
+        use crate::camera::Aperture;
+        let aperture = match (self.aperture_radius, self.f_number) {
+            (Some(r), _) => Some(Aperture::Radius(r)),
+            (None, Some(n)) => Some(Aperture::FNumber {
+                n,
+                focal_length_m: self.focal_length_mm.map(|f| f * 1e-3),
+            }),
+            (None, None) => None,
+        };
+        let dist = (Vec3::from_array(self.look_at) - Vec3::from_array(self.position)).length();
+        CameraLensOptions {
+            equirect: self.projection.as_deref().and_then(parse_equirect).unwrap_or(false),
+            aperture,
+            focus_distance_m: self.focus_distance.unwrap_or(dist),
+        }
+    }
 }
 
 /// Default vertical field of view, degrees.
@@ -961,6 +1028,44 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
                 });
             }
         }
+        let bad = |key: &str, message: String| K::InvalidValue { key: key.into(), message };
+        if let Some(p) = &c.projection {
+            if parse_equirect(p).is_none() {
+                return Err(bad(
+                    "camera.projection",
+                    format!("unknown projection \"{p}\" (expected perspective or equirect)"),
+                ));
+            }
+        }
+        if c.aperture_radius.is_some() && c.f_number.is_some() {
+            return Err(bad(
+                "camera.f_number",
+                "give aperture_radius or f_number, not both".into(),
+            ));
+        }
+        if c.focal_length_mm.is_some() && c.f_number.is_none() {
+            return Err(bad("camera.focal_length_mm", "is only used with f_number".into()));
+        }
+        if let Some(r) = c.aperture_radius {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(bad("camera.aperture_radius", format!("{r} m must be finite and ≥ 0")));
+            }
+        }
+        if let Some(n) = c.f_number {
+            if !(n.is_finite() && n > 0.0) {
+                return Err(bad("camera.f_number", format!("{n} must be finite and > 0")));
+            }
+        }
+        if let Some(f) = c.focal_length_mm {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(bad("camera.focal_length_mm", format!("{f} must be finite and > 0")));
+            }
+        }
+        if let Some(d) = c.focus_distance {
+            if !(d > 0.0) {
+                return Err(bad("camera.focus_distance", format!("{d} m must be > 0")));
+            }
+        }
     }
     for (i, l) in sf.lights.iter().enumerate() {
         l.validate(&format!("light[{i}]"))?;
@@ -1083,7 +1188,18 @@ pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneErr
     }
     // Applied after the assets: the scene file's own sections win over asset extras.
     if let Some(sky) = &sf.sky {
-        scene.sky = Some(sky.to_sky_desc().map_err(fail)?);
+        let mut desc = sky.to_sky_desc().map_err(fail)?;
+        // An envmap is relative to the scene file and must exist (it is decoded in Build).
+        if let SkyModelDesc::EnvMap { path: map, .. } = &mut desc.model {
+            *map = dir.join(&*map);
+            if !map.is_file() {
+                return Err(fail(K::InvalidValue {
+                    key: "sky.path".into(),
+                    message: format!("environment map {} does not exist", map.display()),
+                }));
+            }
+        }
+        scene.sky = Some(desc);
     }
     if let Some(sun) = &sf.sun {
         scene.sun = Some(sun.to_sun_desc().map_err(fail)?);

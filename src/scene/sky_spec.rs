@@ -70,17 +70,20 @@ pub enum SkyModelKind {
     HosekWilkie,
     /// Constant radiance.
     Uniform,
+    /// A lat-long environment map.
+    EnvMap,
     /// No sky.
     None,
 }
 
 impl SkyModelKind {
     /// Every model, in documentation order.
-    pub const ALL: [SkyModelKind; 5] = [
+    pub const ALL: [SkyModelKind; 6] = [
         SkyModelKind::Preetham,
         SkyModelKind::Perez,
         SkyModelKind::HosekWilkie,
         SkyModelKind::Uniform,
+        SkyModelKind::EnvMap,
         SkyModelKind::None,
     ];
 
@@ -91,6 +94,7 @@ impl SkyModelKind {
             SkyModelKind::Perez => "perez",
             SkyModelKind::HosekWilkie => "hosek-wilkie",
             SkyModelKind::Uniform => "uniform",
+            SkyModelKind::EnvMap => "envmap",
             SkyModelKind::None => "none",
         }
     }
@@ -115,14 +119,15 @@ impl SkyModelKind {
             }
             SkyModelDesc::HosekWilkie => SkyModelKind::HosekWilkie,
             SkyModelDesc::Uniform(_) => SkyModelKind::Uniform,
+            SkyModelDesc::EnvMap { .. } => SkyModelKind::EnvMap,
             SkyModelDesc::None => SkyModelKind::None,
         }
     }
 }
 
-/// "preetham, perez, hosek-wilkie (or hosek), uniform, none".
+/// "preetham, perez, hosek-wilkie (or hosek), uniform, envmap, none".
 fn model_names() -> String {
-    "preetham, perez, hosek-wilkie (or hosek), uniform, none".into()
+    "preetham, perez, hosek-wilkie (or hosek), uniform, envmap, none".into()
 }
 
 /// A sky/sun error: the key (as spelt in the syntax at hand, without prefix) and what is
@@ -161,6 +166,12 @@ pub struct SkyKeyNames {
     pub diffuse_horizontal: &'static str,
     /// Uniform colour key.
     pub color: &'static str,
+    /// Environment-map file key.
+    pub path: &'static str,
+    /// Environment-map scale key.
+    pub scale: &'static str,
+    /// Environment-map rotation key.
+    pub rotation: &'static str,
 }
 
 /// Scene-file `[sky]` spelling.
@@ -173,6 +184,9 @@ pub const SKY_TOML_KEYS: SkyKeyNames = SkyKeyNames {
     direct_normal: "direct_normal",
     diffuse_horizontal: "diffuse_horizontal",
     color: "color",
+    path: "path",
+    scale: "scale",
+    rotation: "rotation_deg",
 };
 
 /// glTF scene-extras spelling (`turbidity` and `ground_albedo` as Blender scenes such as
@@ -186,6 +200,9 @@ pub const SKY_EXTRAS_KEYS: SkyKeyNames = SkyKeyNames {
     direct_normal: "sky_direct_normal",
     diffuse_horizontal: "sky_diffuse_horizontal",
     color: "sky_color",
+    path: "sky_envmap",
+    scale: "sky_envmap_scale",
+    rotation: "sky_envmap_rotation_deg",
 };
 
 /// Command-line spelling (model parameters are part of `--sky MODEL:ARGS`).
@@ -198,6 +215,9 @@ pub const SKY_FLAG_KEYS: SkyKeyNames = SkyKeyNames {
     direct_normal: "--sky",
     diffuse_horizontal: "--sky",
     color: "--sky",
+    path: "--envmap",
+    scale: "--envmap-scale",
+    rotation: "--envmap-rotation",
 };
 
 /// How one syntax spells each sun parameter.
@@ -310,6 +330,12 @@ pub struct SkyParams {
     pub diffuse_horizontal: Option<f32>,
     /// Uniform sky colour, linear RGB film units, each ≥ 0.
     pub color: Option<[f32; 3]>,
+    /// Environment map file (required for `envmap`), as written.
+    pub path: Option<String>,
+    /// Environment map radiance multiplier, finite and ≥ 0 (default 1).
+    pub scale: Option<f32>,
+    /// Environment map rotation about +Y, degrees, finite (default 0).
+    pub rotation_deg: Option<f32>,
 }
 
 fn finite_at_least(key: &str, what: &str, v: f32, min: f32) -> Result<f32, SkyError> {
@@ -370,7 +396,32 @@ impl SkyParams {
         if model != SkyModelKind::Uniform {
             unused(k.color, self.color.is_some())?;
         }
+        if model != SkyModelKind::EnvMap {
+            unused(k.path, self.path.is_some())?;
+            unused(k.scale, self.scale.is_some())?;
+            unused(k.rotation, self.rotation_deg.is_some())?;
+        }
         let model = match model {
+            SkyModelKind::EnvMap => {
+                let path = self.path.clone().filter(|p| !p.trim().is_empty()).ok_or_else(|| {
+                    SkyError::new(k.path, "an envmap sky needs the map file (.exr or .hdr)")
+                })?;
+                let scale = self.scale.unwrap_or(1.0);
+                if !(scale.is_finite() && scale >= 0.0) {
+                    return Err(SkyError::new(
+                        k.scale,
+                        format!("scale {scale} must be finite and ≥ 0"),
+                    ));
+                }
+                let rotation_deg = self.rotation_deg.unwrap_or(0.0);
+                if !rotation_deg.is_finite() {
+                    return Err(SkyError::new(
+                        k.rotation,
+                        format!("rotation {rotation_deg} must be finite (degrees)"),
+                    ));
+                }
+                SkyModelDesc::EnvMap { path: path.into(), scale, rotation_deg }
+            }
             SkyModelKind::Preetham => SkyModelDesc::Preetham,
             SkyModelKind::HosekWilkie => SkyModelDesc::HosekWilkie,
             SkyModelKind::None => SkyModelDesc::None,
@@ -740,6 +791,13 @@ pub fn sky_from_extras(extras: &serde_json::Value) -> Result<Option<ExtrasSky>, 
     let sk = &SKY_EXTRAS_KEYS;
     let uk = &SUN_EXTRAS_KEYS;
     let model = match model_v.as_str() {
+        // The map path would be relative to the glTF file, which this parser does not know.
+        Some(s) if SkyModelKind::from_name(s) == Some(SkyModelKind::EnvMap) => {
+            return Err(SkyError::new(
+                sk.model,
+                "an envmap sky is not read from glTF extras: use a scene file `[sky] model = \"envmap\"` or --envmap FILE",
+            ));
+        }
         Some(s) => SkyModelKind::from_name(s).ok_or_else(|| {
             SkyError::new(
                 sk.model,
@@ -803,6 +861,7 @@ pub fn sky_from_extras(extras: &serde_json::Value) -> Result<Option<ExtrasSky>, 
         direct_normal: num32(sk.direct_normal)?,
         diffuse_horizontal: num32(sk.diffuse_horizontal)?,
         color: vec3(sk.color)?,
+        ..SkyParams::default()
     }
     .build(sk)?;
     let mut sun_p = SunParams {
@@ -974,6 +1033,12 @@ fn model_params(spec: &str) -> Result<SkyParams, String> {
                 }
             }
         }
+        (SkyModelKind::EnvMap, a) => {
+            p.path = a.filter(|a| !a.is_empty()).map(str::to_string);
+            if p.path.is_none() {
+                return Err(bad("an envmap sky needs a file: envmap:FILE or --envmap FILE".into()));
+            }
+        }
         (_, Some(a)) if !a.is_empty() => {
             return Err(bad(format!("the {} sky takes no parameters", model.name())));
         }
@@ -1071,6 +1136,43 @@ mod tests {
         for k in SkyModelKind::ALL {
             assert_eq!(SkyModelKind::from_name(k.name()), Some(k), "round trip {k:?}");
         }
+    }
+
+    #[test]
+    fn envmap_rules() {
+        let k = &SKY_TOML_KEYS;
+        let env = SkyParams {
+            model: Some(SkyModelKind::EnvMap),
+            path: Some("sky.exr".into()),
+            ..Default::default()
+        };
+        assert_eq!(
+            env.build(k).map(|d| d.model),
+            Ok(SkyModelDesc::EnvMap { path: "sky.exr".into(), scale: 1.0, rotation_deg: 0.0 }),
+            "defaults"
+        );
+        let err = |p: SkyParams| p.build(k).err().map(|e| e.key);
+        assert_eq!(err(SkyParams { path: None, ..env.clone() }), Some("path".into()), "path");
+        assert_eq!(err(SkyParams { scale: Some(-1.0), ..env.clone() }), Some("scale".into()));
+        assert_eq!(
+            err(SkyParams { rotation_deg: Some(f32::NAN), ..env.clone() }),
+            Some("rotation_deg".into())
+        );
+        assert_eq!(
+            err(SkyParams { turbidity: Some(3.0), ..env.clone() }),
+            Some("turbidity".into())
+        );
+        let pr = SkyParams { model: Some(SkyModelKind::Preetham), ..Default::default() };
+        assert_eq!(err(SkyParams { path: Some("x.exr".into()), ..pr }), Some("path".into()));
+        // glTF extras cannot resolve a map path: a clear error instead.
+        let extras = serde_json::json!({ "sky_model": "envmap", "sky_envmap": "x.exr" });
+        assert_eq!(sky_from_extras(&extras).err().map(|e| e.key), Some("sky_model".into()));
+        // --sky envmap:FILE is the flag form of the same.
+        assert_eq!(
+            parse_sky_model("envmap:a.hdr"),
+            Ok(SkyModelDesc::EnvMap { path: "a.hdr".into(), scale: 1.0, rotation_deg: 0.0 })
+        );
+        assert!(parse_sky_model("envmap").is_err(), "envmap needs a file");
     }
 
     #[test]

@@ -480,6 +480,16 @@ pub enum SkyModelDesc {
     /// A uniform sky of this linear RGB radiance in film units (RGB (1,1,1) has film
     /// luminance 1).
     Uniform([f32; 3]),
+    /// A lat-long HDRI environment map (`.exr` / `.hdr`, the `brume sky` convention; see
+    /// `sky::envmap`), loaded in Build.
+    EnvMap {
+        /// The map file (resolved against the scene file's folder by the scene-file loader).
+        path: std::path::PathBuf,
+        /// Radiance multiplier, finite and ≥ 0 (default 1).
+        scale: f32,
+        /// Rotation about +Y, degrees: map azimuth φ appears at φ + rotation (default 0).
+        rotation_deg: f32,
+    },
     /// No sky.
     None,
 }

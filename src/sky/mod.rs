@@ -15,6 +15,8 @@
 //!   falloff, clamping) and [`SkyParams`], which builds a model and its sun;
 //! - [`table`]: [`SkyTable`], the sky tabulated in a lat-long grid with bilinear lookup and
 //!   luminance × sin θ importance sampling;
+//! - [`envmap`]: lat-long HDRI environment maps (.exr, .hdr) loaded as a [`SkyTable`] in the
+//!   same convention (linear RGB illuminant basis, rotation, scale);
 //! - [`latlong`]: [`render_latlong`], a deterministic lat-long image for `brume sky`;
 //! - `data` / `json`: the embedded data files of `assets/sky/` (parsed once).
 //!
@@ -25,6 +27,7 @@
 //! `L_v = 683 ∫ L ȳ dλ`.
 
 mod data;
+pub mod envmap;
 pub mod hosek;
 mod json;
 pub mod latlong;
@@ -34,6 +37,7 @@ pub mod preetham;
 pub mod sun;
 pub mod table;
 
+pub use envmap::{EnvMapError, EnvMapErrorKind, EnvMapStats, load_envmap};
 pub use hosek::{HosekSunSpectrum, HosekWilkieSky};
 pub use latlong::render_latlong;
 pub use model::{SkyModel, SkyModelKind, SkyParams, SpectralBasis, twilight_factor};

@@ -61,6 +61,10 @@ pub enum SpectralBasis {
     /// 11 Hošek–Wilkie bands (320…720 nm) with hat functions (linear interpolation), zero
     /// outside [320, 720] nm; weights are the band radiances, W·m⁻²·sr⁻¹·nm⁻¹.
     HosekBands,
+    /// Linear Rec. 709 RGB through the linear illuminant basis of
+    /// [`crate::spectral::rgb_basis`] (environment maps); 3 channels; weights are linear RGB
+    /// radiance in film units (RGB (1, 1, 1) has film luminance 1).
+    LinearRgb,
 }
 
 impl SpectralBasis {
@@ -70,6 +74,7 @@ impl SpectralBasis {
             SpectralBasis::Daylight => 3,
             SpectralBasis::D65 => 1,
             SpectralBasis::HosekBands => HOSEK_BANDS,
+            SpectralBasis::LinearRgb => 3,
         }
     }
 
@@ -80,6 +85,9 @@ impl SpectralBasis {
             SpectralBasis::Daylight => eval_daylight([w[0], w[1], w[2]], lambda_nm),
             SpectralBasis::D65 => w[0] * d65(lambda_nm),
             SpectralBasis::HosekBands => eval_bands(w, lambda_nm),
+            SpectralBasis::LinearRgb => {
+                crate::spectral::rgb_basis::eval_rgb_illuminant([w[0], w[1], w[2]], lambda_nm)
+            }
         };
         if v > 0.0 { v } else { 0.0 }
     }
@@ -100,6 +108,7 @@ impl SpectralBasis {
                 }
                 SpectralBasis::D65 => cie::integrate_xyz_1nm(d65),
                 SpectralBasis::HosekBands => cie::integrate_xyz_1nm(|l| eval_bands(&w, l)),
+                SpectralBasis::LinearRgb => crate::spectral::rgb_basis::rgb_illuminant_basis_xyz(c),
             }
         })
     }

@@ -24,6 +24,11 @@
 //! non-zero wherever the reconstructed radiance is. The solid-angle pdf is
 //! `p(u, v)/(2π² sin θ)`.
 //!
+//! **Environment maps** ([`SkyTable::from_latlong`], used by [`super::envmap`]) are the same
+//! table with the map's texels as cells (basis [`SpectralBasis::LinearRgb`]), with no horizon
+//! edge (the map's ground is part of the map), any height, and an optional rotation about +Y
+//! applied to every lookup, sample, pdf and inversion.
+//!
 //! **Resolution vs error.** Measured by `tests/sky.rs::sky_table_reconstruction_error`
 //! (printed with `--nocapture`): luminance relative error of the table vs the analytic model
 //! at 180 000 stratified directions above the horizon (θ < 89.5°), excluding 5° around the
@@ -60,6 +65,10 @@ pub struct SkyTable {
     /// Film-convention Y of each basis channel (∫B_c ȳ dλ / ∫ȳ dλ).
     channel_y: [f32; MAX_BASIS_CHANNELS],
     dist: Distribution2D,
+    /// Analytic skies: never interpolate across the horizon (see the module docs).
+    horizon_edge: bool,
+    /// (cos, sin) of the rotation about +Y; `None` = unrotated.
+    rotation: Option<(f32, f32)>,
 }
 
 /// Lat-long coordinates `(u, v)` ∈ [0, 1]² and sin θ of a unit direction (+Y up).
@@ -100,10 +109,7 @@ impl SkyTable {
         let h = (height.clamp(2, 8192) as usize).next_multiple_of(2);
         let basis = model.basis();
         let channels = basis.channels();
-        let xyz = basis.channel_xyz();
-        let channel_y = xyz.map(|c| c.y);
         let mut data = vec![0.0f32; w * h * channels];
-        let mut lum = vec![0.0f32; w * h];
         for j in 0..h {
             for i in 0..w {
                 let p = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
@@ -111,14 +117,66 @@ impl SkyTable {
                 let wts = model.basis_weights(dir);
                 let cell = j * w + i;
                 data[cell * channels..(cell + 1) * channels].copy_from_slice(&wts[..channels]);
-                let y: f32 = (0..channels).map(|c| wts[c] * channel_y[c]).sum();
-                lum[cell] = if y.is_finite() && y > 0.0 { y } else { 0.0 };
             }
         }
+        Self::build(basis, w, h, data, true, 0.0)
+    }
+
+    /// A table from given lat-long cells (an environment map): `weights[(j·width + i)·C + c]`
+    /// are the `C = basis.channels()` basis weights of cell (i, j), in the layout of the
+    /// module docs (row 0 at the zenith). Unlike [`Self::new`] there is no horizon edge:
+    /// interpolation and the sampling weights run across the horizon (clamped only at the
+    /// poles), and any height ≥ 1 is kept. `rotation_deg` turns the table about +Y: a cell
+    /// at azimuth φ appears at azimuth φ + rotation (the sense of `--sun-azimuth`, from +X
+    /// towards +Z). Non-finite or negative weights are set to 0. `None` when the sizes do not
+    /// match or exceed 8192 × 8192.
+    pub fn from_latlong(
+        basis: SpectralBasis,
+        width: usize,
+        height: usize,
+        mut weights: Vec<f32>,
+        rotation_deg: f32,
+    ) -> Option<Self> {
+        let ok = (1..=8192).contains(&width)
+            && (1..=8192).contains(&height)
+            && weights.len() == width * height * basis.channels()
+            && rotation_deg.is_finite();
+        if !ok {
+            return None;
+        }
+        for v in &mut weights {
+            if !(v.is_finite() && *v > 0.0) {
+                *v = 0.0;
+            }
+        }
+        Some(Self::build(basis, width, height, weights, false, rotation_deg.to_radians()))
+    }
+
+    fn build(
+        basis: SpectralBasis,
+        w: usize,
+        h: usize,
+        data: Vec<f32>,
+        horizon_edge: bool,
+        rotation_rad: f32,
+    ) -> Self {
+        let channels = basis.channels();
+        let xyz = basis.channel_xyz();
+        let channel_y = xyz.map(|c| c.y);
+        let lum: Vec<f32> = (0..w * h)
+            .map(|cell| {
+                let y: f32 = (0..channels).map(|c| data[cell * channels + c] * channel_y[c]).sum();
+                if y.is_finite() && y > 0.0 { y } else { 0.0 }
+            })
+            .collect();
         let half = h / 2;
         let mut weights = vec![0.0f32; w * h];
         for j in 0..h {
-            let (lo, hi) = if j < half { (0, half - 1) } else { (half, h - 1) };
+            let (lo, hi) = match (horizon_edge, j < half) {
+                (true, true) => (0, half - 1),
+                (true, false) => (half, h - 1),
+                (false, _) => (0, h - 1),
+            };
             let sin_t = (PI * (j as f32 + 0.5) / h as f32).sin();
             for i in 0..w {
                 let mut m = 0.0f32;
@@ -133,7 +191,36 @@ impl SkyTable {
             }
         }
         let dist = Distribution2D::new(&weights, w, h);
-        Self { width: w, height: h, basis, channels, data, channel_y, dist }
+        let (sin_r, cos_r) = rotation_rad.sin_cos();
+        Self {
+            width: w,
+            height: h,
+            basis,
+            channels,
+            data,
+            channel_y,
+            dist,
+            horizon_edge,
+            rotation: (rotation_rad != 0.0).then_some((cos_r, sin_r)),
+        }
+    }
+
+    /// World direction → table direction (undo the rotation about +Y).
+    #[inline]
+    fn to_table(&self, w: Vec3) -> Vec3 {
+        match self.rotation {
+            None => w,
+            Some((c, s)) => Vec3::new(w.x * c + w.z * s, w.y, -w.x * s + w.z * c),
+        }
+    }
+
+    /// Table direction → world direction.
+    #[inline]
+    fn to_world(&self, w: Vec3) -> Vec3 {
+        match self.rotation {
+            None => w,
+            Some((c, s)) => Vec3::new(w.x * c - w.z * s, w.y, w.x * s + w.z * c),
+        }
     }
 
     /// Cells in φ.
@@ -159,10 +246,15 @@ impl SkyTable {
     /// Bilinearly interpolated basis weights towards unit `w` (see the module docs).
     #[inline]
     fn weights(&self, w: Vec3) -> [f32; MAX_BASIS_CHANNELS] {
+        let w = self.to_table(w);
         let (p, _) = direction_to_uv(w);
         let (wd, h) = (self.width, self.height);
         let half = h / 2;
-        let (lo, hi) = if w.y >= 0.0 { (0, half - 1) } else { (half, h - 1) };
+        let (lo, hi) = match (self.horizon_edge, w.y >= 0.0) {
+            (true, true) => (0, half - 1),
+            (true, false) => (half, h - 1),
+            (false, _) => (0, h - 1),
+        };
         let x = p.x * wd as f32 - 0.5;
         let x0 = x.floor();
         let fx = x - x0;
@@ -205,12 +297,12 @@ impl SkyTable {
         let (p, pdf_uv) = self.dist.sample(u);
         let (w, sin_t) = uv_to_direction(p);
         let pdf = if sin_t > 0.0 { pdf_uv / (2.0 * PI * PI * sin_t) } else { 0.0 };
-        (w, if pdf.is_finite() { pdf } else { 0.0 })
+        (self.to_world(w), if pdf.is_finite() { pdf } else { 0.0 })
     }
 
     /// Solid-angle pdf (sr⁻¹) of [`Self::sample`] at unit direction `w`.
     pub fn pdf(&self, w: Vec3) -> f32 {
-        let (p, sin_t) = direction_to_uv(w);
+        let (p, sin_t) = direction_to_uv(self.to_table(w));
         if !(sin_t > 0.0) {
             return 0.0;
         }
@@ -220,7 +312,7 @@ impl SkyTable {
 
     /// Inverse of [`Self::sample`]: the `u` ∈ [0, 1]² that maps to direction `w`.
     pub fn invert(&self, w: Vec3) -> Vec2 {
-        let (p, _) = direction_to_uv(w);
+        let (p, _) = direction_to_uv(self.to_table(w));
         self.dist.invert(p)
     }
 }

@@ -12,6 +12,8 @@
 //! - `rgb.rs`: Jakob & Hanika 2019 sigmoid-polynomial spectra for RGB albedo, unbounded RGB
 //!   and RGB illuminants, looked up in a coefficient table that `build.rs` generates with our
 //!   own optimiser ([`rgb2spec_opt`]).
+//! - [`rgb_basis`]: a linear RGB illuminant basis (three smooth non-negative spectra that
+//!   reproduce linear Rec. 709 exactly on the film), for RGB environment maps.
 //! - [`tables`]: the embedded CSV data (std-only, shared with `build.rs`).
 //!
 //! Units: wavelengths in nm; radiance in W·m⁻²·sr⁻¹·nm⁻¹. The XYZ convention (same as
@@ -23,6 +25,7 @@ pub mod color;
 mod illuminant;
 mod rgb;
 pub mod rgb2spec_opt;
+pub mod rgb_basis;
 mod sampled;
 pub mod tables;
 mod wavelengths;
