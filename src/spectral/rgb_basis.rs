@@ -231,10 +231,11 @@ mod tests {
             let l = 360.0 + i as f32;
             let b = rgb_illuminant_basis(l);
             assert!(b.iter().all(|v| v.is_finite() && *v >= 0.0), "B({l}) = {b:?}");
-            // Smooth: no channel changes by more than 9e-4 per nm, ≈ 8 % of D65's peak
-            // (1.1e-2 at unit luminance); the steepest edge (red near 600 nm) is ≈ 3 %/nm.
+            // Smooth: no channel changes by more than 0.05 per nm, ≈ 4 % of D65's peak
+            // (1.17 at unit luminance): the steepest edge (red near 600 nm) rises by
+            // ≈ 3 % of D65 per nm, and D65 itself changes by up to 3 %/nm below 420 nm.
             for c in 0..3 {
-                assert!((b[c] - prev[c]).abs() < 9e-4, "jump in {c} at {l}: {prev:?} → {b:?}");
+                assert!((b[c] - prev[c]).abs() < 0.05, "jump in {c} at {l}: {prev:?} → {b:?}");
             }
             prev = b;
             // Σ B_c = D65 up to k_c (1 ± 1e-3, see the module docs): within 0.2 %.
