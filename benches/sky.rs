@@ -1,7 +1,8 @@
 //! Sky benchmarks: radiance per direction from the analytic models against the stored
-//! table (the seed's "stored sky data"), table build time per resolution, and table
-//! sampling. The error each table size costs is measured in `tests/sky.rs`
-//! (`sky_table_reconstruction_error`) and tabulated in the README.
+//! table (the seed's "stored sky data"), table build time per resolution, table sampling,
+//! and lookups and table builds of lat-long environment maps. The error each table size
+//! costs is measured in `tests/sky.rs` (`sky_table_reconstruction_error`) and tabulated in
+//! the README.
 //!
 //! Run: `cargo bench --bench sky`.
 
@@ -96,4 +97,37 @@ fn table_sample(b: Bencher) {
         }
         acc
     });
+}
+
+/// An environment map made from the Hošek–Wilkie sky (`brume sky` at `width`), rotated.
+fn envmap(width: u32) -> SkyTable {
+    let img = brume::sky::render_latlong(&model("hosek-wilkie"), None, width);
+    let map = brume::sky::envmap::EnvMapImage {
+        width: width as usize,
+        height: width as usize / 2,
+        rgb: img,
+    };
+    brume::sky::envmap::envmap_table(&map, 1.0, 30.0).expect("envmap").0
+}
+
+/// Radiance per direction from a lat-long environment map (RGB basis, rotation).
+#[divan::bench]
+fn envmap_radiance(b: Bencher) {
+    let t = envmap(1024);
+    let q = &*QUERIES;
+    b.counter(ItemsCount::new(q.len())).bench(|| {
+        let mut acc = 0.0f32;
+        for (w, l) in q {
+            acc += t.radiance(*w, l).average();
+        }
+        acc
+    });
+}
+
+/// Building the table (gamut mapping, luminance, sampling CDFs) of a 2048 × 1024 map.
+#[divan::bench(sample_count = 5)]
+fn envmap_build_2048(b: Bencher) {
+    let img = brume::sky::render_latlong(&model("hosek-wilkie"), None, 2048);
+    let map = brume::sky::envmap::EnvMapImage { width: 2048, height: 1024, rgb: img };
+    b.bench(|| brume::sky::envmap::envmap_table(black_box(&map), 1.0, 0.0));
 }
