@@ -285,7 +285,7 @@ fn camera_options(p: &Prepared, a: Option<&RenderArgs>) -> Result<CameraOptions,
     if let Some(text) = &a.focus_distance {
         let d =
             scene::medium::parse_length(text).map_err(|e| bad(format!("--focus-distance: {e}")))?;
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return Err(bad(format!("--focus-distance `{text}` must be > 0")));
         }
         o.focus_distance_m = Some(d);

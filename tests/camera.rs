@@ -174,17 +174,19 @@ fn equirect_render_of_an_empty_scene_matches_brume_sky() {
     let params = SkyParams { sun_elevation_deg: 30.0, sun_azimuth_deg: 70.0, ..Default::default() };
     let (model, _) = params.build();
     let want = render_latlong(&model, None, w);
-    let mut s = LoadedScene::default();
-    s.sky = Some(SkyDesc {
-        model: SkyModelDesc::HosekWilkie,
-        turbidity: Some(3.0),
-        ground_albedo: Some(0.3),
-    });
-    s.sun = Some(SunDesc {
-        position: SunPosition::Angles { elevation_deg: 30.0, azimuth_deg: 70.0 },
-        angular_diameter_deg: None,
-        enabled: false,
-    });
+    let s = LoadedScene {
+        sky: Some(SkyDesc {
+            model: SkyModelDesc::HosekWilkie,
+            turbidity: Some(3.0),
+            ground_albedo: Some(0.3),
+        }),
+        sun: Some(SunDesc {
+            position: SunPosition::Angles { elevation_deg: 30.0, azimuth_deg: 70.0 },
+            angular_diameter_deg: None,
+            enabled: false,
+        }),
+        ..Default::default()
+    };
     // A camera looking somewhere arbitrary: the panorama is in world axes regardless.
     let mut camera =
         Camera::look_at(Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 1.0, -2.0), Vec3::Y, 0.5);

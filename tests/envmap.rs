@@ -293,7 +293,8 @@ fn plane_lit_by_the_envmap_matches_the_plane_lit_by_the_analytic_sky() {
 
 #[test]
 fn bad_envmap_files_are_clear_errors_naming_the_file() {
-    let cases: [(&str, fn(&EnvMapErrorKind) -> bool); 4] = [
+    type KindCheck = fn(&EnvMapErrorKind) -> bool;
+    let cases: [(&str, KindCheck); 4] = [
         ("bad/envmap_not_2to1.exr", |k| {
             matches!(k, EnvMapErrorKind::NotLatLong { width: 6, height: 4 })
         }),
@@ -314,12 +315,12 @@ fn bad_envmap_files_are_clear_errors_naming_the_file() {
         }
     }
     let missing = fixture("bad/no_such_map.exr");
-    let e = load_envmap(&missing, 1.0, 0.0).err().expect("missing file fails");
+    let e = load_envmap(&missing, 1.0, 0.0).expect_err("missing file fails");
     assert!(matches!(e.kind, EnvMapErrorKind::Io(_)), "missing: {:?}", e.kind);
-    let e = load_envmap(&fixture("bad/garbage.obj"), 1.0, 0.0).err().expect("wrong format");
+    let e = load_envmap(&fixture("bad/garbage.obj"), 1.0, 0.0).expect_err("wrong format");
     assert!(matches!(e.kind, EnvMapErrorKind::UnknownFormat(_)), "format: {:?}", e.kind);
     let ok = fixture("good/envmap_4x2.exr");
-    let e = load_envmap(&ok, -1.0, 0.0).err().expect("negative scale fails");
+    let e = load_envmap(&ok, -1.0, 0.0).expect_err("negative scale fails");
     assert!(matches!(e.kind, EnvMapErrorKind::InvalidOption(_)), "scale: {:?}", e.kind);
     assert!(load_envmap(&ok, 1.0, 0.0).is_ok(), "the good 4×2 fixture loads");
 }

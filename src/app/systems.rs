@@ -399,7 +399,7 @@ fn apply_camera_options(
             return;
         }
     };
-    if !(radius > 0.0) {
+    if radius.is_nan() || radius <= 0.0 {
         return;
     }
     let (focus, how) = match o.focus_distance_m {

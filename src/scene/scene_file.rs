@@ -1062,7 +1062,7 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
             }
         }
         if let Some(d) = c.focus_distance {
-            if !(d > 0.0) {
+            if d.is_nan() || d <= 0.0 {
                 return Err(bad("camera.focus_distance", format!("{d} m must be > 0")));
             }
         }

@@ -169,7 +169,7 @@ pub fn gamut_map(rgb: Vec3) -> (Vec3, bool) {
         return (rgb, false);
     }
     let y = luminance(rgb);
-    if !(y > 0.0) {
+    if y.is_nan() || y <= 0.0 {
         return (Vec3::ZERO, true);
     }
     // Largest t with y + t (c − y) ≥ 0 for every component c < 0 (c < 0 < y).

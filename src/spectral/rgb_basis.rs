@@ -101,8 +101,9 @@ fn solve6(mut a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
         for r in 0..6 {
             if r != i {
                 let f = a[r][i] / a[i][i];
-                for c in i..6 {
-                    a[r][c] -= f * a[i][c];
+                let pivot = a[i];
+                for (x, p) in a[r][i..].iter_mut().zip(&pivot[i..]) {
+                    *x -= f * p;
                 }
                 b[r] -= f * b[i];
             }
