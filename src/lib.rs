@@ -75,4 +75,7 @@ pub enum Error {
     /// The render was interrupted (Ctrl-C); what was rendered so far was written.
     #[error("{0}")]
     Interrupted(String),
+    /// An environment map could not be loaded.
+    #[error("{0}")]
+    EnvMap(#[from] sky::EnvMapError),
 }
