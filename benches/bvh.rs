@@ -45,6 +45,8 @@ fn terrain(n: u32) -> MeshData {
         normals: vec![Vec3::Y; len],
         uvs: vec![Vec2::ZERO; len],
         tangents: vec![],
+        uvs1: vec![],
+        colors: vec![],
         indices,
         material: 0,
     }

@@ -80,6 +80,14 @@ pub struct RenderArgs {
     /// default the first directional light is the sun and sets its direction).
     #[arg(long = "keep-sun-lamp")]
     pub keep_sun_lamp: bool,
+    /// How emissive factors are read: nits (glTF) or blender (radiometric W·m⁻²·sr⁻¹,
+    /// 683 nits each). Default: blender for files Blender's exporter wrote, else nits.
+    #[arg(long = "emissive-units")]
+    pub emissive_units: Option<String>,
+    /// Uniform background R,G,B (or one value), linear, in the scene's emission units
+    /// (nits; W·m⁻²·sr⁻¹ for Blender files). Overrides a uniform sky's colour.
+    #[arg(long)]
+    pub background: Option<String>,
     /// Exit with an error if the film rejected any (non-finite or negative) sample.
     #[arg(long)]
     pub strict: bool,
@@ -93,6 +101,9 @@ pub struct RenderArgs {
 pub struct InfoArgs {
     /// Scene: a .toml scene file, or a .gltf, .glb or .obj asset.
     pub scene: PathBuf,
+    /// As `brume render --emissive-units`: nits or blender.
+    #[arg(long = "emissive-units")]
+    pub emissive_units: Option<String>,
 }
 
 /// A scene and the settings it brings.
@@ -155,6 +166,13 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
         if let Some(n) = r.max_volume_events {
             s.max_volume_events = n;
         }
+        if let Some(b) = r.background {
+            s.background = Some(b);
+        }
+        if let Some(u) = &r.emissive_units {
+            s.emissive_units =
+                Some(u.parse().map_err(|e| bad(format!("render.emissive_units: {e}")))?);
+        }
     }
     if let Some(a) = a {
         if let Some(v) = a.width {
@@ -200,9 +218,50 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
         if let Some(ev) = a.exposure {
             s.exposure = Exposure::Manual(ev);
         }
+        if let Some(u) = &a.emissive_units {
+            s.emissive_units = Some(u.parse().map_err(|e| bad(format!("--emissive-units: {e}")))?);
+        }
+        if let Some(b) = &a.background {
+            s.background = Some(parse_rgb(b).map_err(|e| bad(format!("--background `{b}`: {e}")))?);
+        }
     }
     s.validate().map_err(bad)?;
     Ok(s)
+}
+
+/// `R,G,B` or a single value `V` (= V,V,V); each finite and ≥ 0.
+fn parse_rgb(s: &str) -> Result<[f32; 3], String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f32>().map_err(|_| format!("'{}' is not a number", p.trim())))
+        .collect::<Result<_, _>>()?;
+    let rgb = match v.as_slice() {
+        [x] => [*x; 3],
+        [r, g, b] => [*r, *g, *b],
+        _ => return Err(format!("expected R,G,B or one value, got {} values", v.len())),
+    };
+    if !rgb.iter().all(|c| c.is_finite() && *c >= 0.0) {
+        return Err("each component must be finite and ≥ 0".into());
+    }
+    Ok(rgb)
+}
+
+/// One line per source file: the emission units used and why.
+fn emissive_units_report(i: &brume::scene::SceneInfo, s: &RenderSettings) -> Vec<String> {
+    i.emissive_units
+        .iter()
+        .map(|(path, detected)| {
+            let used = s.emissive_units.unwrap_or(*detected);
+            let why = match (s.emissive_units, detected) {
+                (Some(_), _) => "set by --emissive-units / render.emissive_units".to_string(),
+                (None, brume::scene::EmissiveUnits::Blender) => {
+                    "asset.generator is Blender's exporter: emission strength is radiometric, W·m⁻²·sr⁻¹ × 683 = nits".to_string()
+                }
+                (None, brume::scene::EmissiveUnits::Nits) => "glTF default (nits)".to_string(),
+            };
+            format!("{}: {} ({why})", path.display(), used.name())
+        })
+        .collect()
 }
 
 fn camera_override(p: &Prepared) -> Option<Camera> {
@@ -323,7 +382,11 @@ fn apply_sky_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), brume
 /// `brume info`.
 pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     let prepared = load(&a.scene)?;
-    let settings = settings_for(&prepared, None)?;
+    let mut settings = settings_for(&prepared, None)?;
+    if let Some(u) = &a.emissive_units {
+        settings.emissive_units =
+            Some(u.parse().map_err(|e| brume::Error::Settings(format!("--emissive-units: {e}")))?);
+    }
     let l = &prepared.loaded;
     let i = &l.info;
     println!("scene: {}", a.scene.display());
@@ -411,6 +474,18 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     let list = |v: &Vec<String>| if v.is_empty() { "none".to_string() } else { v.join(", ") };
     println!("extensions used (supported): {}", list(&i.extensions_supported));
     println!("extensions present but unsupported: {}", list(&i.extensions_unsupported));
+    for (path, f) in &i.features {
+        println!("features of {}: {}", path.display(), f.summary());
+    }
+    for line in emissive_units_report(i, &settings) {
+        println!("emissive units: {line}");
+    }
+    if let Some(b) = settings.background {
+        println!(
+            "background: {b:?} in {} units",
+            settings.background_units(&i.emissive_units).name()
+        );
+    }
     for w in &i.warnings {
         println!("warning: {w}");
     }

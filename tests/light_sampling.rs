@@ -73,6 +73,8 @@ fn triangle(v: [Vec3; 3], material: u32) -> Arc<MeshData> {
         normals: vec![],
         uvs: vec![Vec2::ZERO; 3],
         tangents: vec![],
+        uvs1: vec![],
+        colors: vec![],
         indices: vec![0, 1, 2],
         positions: v.to_vec(),
         material,

@@ -53,8 +53,12 @@ pub struct SurfaceGeometry {
     pub ns: Vec3,
     /// Interpolated tangent (xyz) and handedness (w); zero when the mesh has none.
     pub tangent: Vec4,
-    /// Texture coordinates.
+    /// Texture coordinates (set 0).
     pub uv: Vec2,
+    /// Texture coordinates of set 1 (TEXCOORD_1; zero when the mesh has none).
+    pub uv1: Vec2,
+    /// Interpolated vertex colour (COLOR_0, linear RGBA); white when the mesh has none.
+    pub color: Vec4,
     /// ∂p/∂u from the triangle's UV mapping (a tangent for normal maps when the mesh has
     /// none); an arbitrary tangent when the UVs are degenerate.
     pub dpdu: Vec3,
@@ -75,6 +79,10 @@ pub struct SceneGeometry {
     normals: Vec<Vec3>,
     uvs: Vec<Vec2>,
     tangents: Vec<Vec4>,
+    /// UV set 1 per vertex; empty when no mesh has one (saves the memory).
+    uvs1: Vec<Vec2>,
+    /// Vertex colours; empty when no mesh has any.
+    colors: Vec<Vec4>,
     /// Scene bounds (min, max); empty scene: (∞, −∞).
     pub bounds: (Vec3, Vec3),
     /// Time spent building the BVH.
@@ -99,6 +107,10 @@ impl SceneGeometry {
         let mut normals = Vec::with_capacity(total_vertices);
         let mut uvs = Vec::with_capacity(total_vertices);
         let mut tangents = Vec::with_capacity(total_vertices);
+        let any_uv1 = placements.iter().any(|p| !p.mesh.uvs1.is_empty());
+        let any_color = placements.iter().any(|p| !p.mesh.colors.is_empty());
+        let mut uvs1 = Vec::with_capacity(if any_uv1 { total_vertices } else { 0 });
+        let mut colors = Vec::with_capacity(if any_color { total_vertices } else { 0 });
         let mut world_pos = Vec::with_capacity(total_vertices);
         let mut records = Vec::with_capacity(total_tris);
         let mut tris = Vec::with_capacity(total_tris);
@@ -122,6 +134,12 @@ impl SceneGeometry {
                 let tw = xf.transform_vector3(t.truncate()).normalize_or_zero();
                 let hand = if flip { -t.w } else { t.w };
                 tangents.push(tw.extend(hand));
+                if any_uv1 {
+                    uvs1.push(m.uvs1.get(i).copied().unwrap_or(Vec2::ZERO));
+                }
+                if any_color {
+                    colors.push(m.colors.get(i).copied().unwrap_or(Vec4::ONE));
+                }
             }
             for tri in m.indices.chunks_exact(3) {
                 let (a, mut b, mut c) = (tri[0] + base, tri[1] + base, tri[2] + base);
@@ -157,7 +175,18 @@ impl SceneGeometry {
             let triangles = bvh.primitive_indices.iter().map(|&i| records[i as usize]).collect();
             (Some(bvh), positions, triangles)
         };
-        Self { bvh, positions, triangles, normals, uvs, tangents, bounds: (lo, hi), build_time }
+        Self {
+            bvh,
+            positions,
+            triangles,
+            normals,
+            uvs,
+            tangents,
+            uvs1,
+            colors,
+            bounds: (lo, hi),
+            build_time,
+        }
     }
 
     /// Number of triangles.
@@ -249,9 +278,30 @@ impl SceneGeometry {
         };
         let tangent =
             self.tangents[i0] * b[0] + self.tangents[i1] * b[1] + self.tangents[i2] * b[2];
+        let lerp2 = |a: &[Vec2]| match (a.get(i0), a.get(i1), a.get(i2)) {
+            (Some(&a0), Some(&a1), Some(&a2)) => a0 * b[0] + a1 * b[1] + a2 * b[2],
+            _ => Vec2::ZERO,
+        };
+        let uv1 = lerp2(&self.uvs1);
+        let color = match (self.colors.get(i0), self.colors.get(i1), self.colors.get(i2)) {
+            (Some(&c0), Some(&c1), Some(&c2)) => c0 * b[0] + c1 * b[1] + c2 * b[2],
+            _ => Vec4::ONE,
+        };
         // Keep the shading normal on the front side of the geometry it belongs to.
         let ng = if ns.dot(ng) < 0.0 { -ng } else { ng };
-        SurfaceGeometry { p, p_error, ng, ns, tangent, uv, dpdu, area, material: rec.material }
+        SurfaceGeometry {
+            p,
+            p_error,
+            ng,
+            ns,
+            tangent,
+            uv,
+            uv1,
+            color,
+            dpdu,
+            area,
+            material: rec.material,
+        }
     }
 }
 
@@ -282,6 +332,8 @@ mod tests {
             normals: vec![Vec3::Y; 4],
             uvs: vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y],
             tangents: vec![],
+            uvs1: vec![],
+            colors: vec![],
             indices: vec![0, 2, 1, 0, 3, 2],
             material: 0,
         })
@@ -359,6 +411,8 @@ mod tests {
                 normals: vec![],
                 uvs: vec![],
                 tangents: vec![],
+                uvs1: vec![],
+                colors: vec![],
                 indices: vec![0, 1, 2],
                 material: 0,
             });

@@ -43,8 +43,13 @@ pub struct RenderSettings {
     pub tone_map: ToneMap,
     /// Exposure of the PNG.
     pub exposure: Exposure,
-    /// How emissive factors are read.
-    pub emissive_units: EmissiveUnits,
+    /// How emissive factors are read: `None` = per file (Blender's exporter: Blender
+    /// units, else nits); `Some` overrides every file (`--emissive-units`).
+    pub emissive_units: Option<EmissiveUnits>,
+    /// Uniform background radiance, linear RGB in the scene's emission units (see
+    /// [`RenderSettings::background_units`]): nits, or W·m⁻²·sr⁻¹ for Blender files. Each
+    /// component finite and ≥ 0. Overrides a uniform sky's colour.
+    pub background: Option<[f32; 3]>,
     /// Output PNG path (tone-mapped), if any.
     pub png: Option<PathBuf>,
     /// Output EXR path (linear), if any.
@@ -65,7 +70,8 @@ impl Default for RenderSettings {
             threads: 0,
             tone_map: ToneMap::Aces,
             exposure: Exposure::Auto,
-            emissive_units: EmissiveUnits::Nits,
+            emissive_units: None,
+            background: None,
             png: None,
             exr: None,
         }
@@ -88,11 +94,30 @@ impl RenderSettings {
         if self.max_depth == 0 {
             return Err("max-depth must be at least 1".into());
         }
+        if let Some(b) = self.background {
+            if !b.iter().all(|c| c.is_finite() && *c >= 0.0) {
+                return Err(format!("background must be finite and ≥ 0, got {b:?}"));
+            }
+        }
         if let Exposure::Manual(ev) = self.exposure {
             if !ev.is_finite() {
                 return Err(format!("exposure must be finite, got {ev}"));
             }
         }
         Ok(())
+    }
+}
+
+impl RenderSettings {
+    /// The units of the background colour (and of the report line): the override, else
+    /// Blender when any loaded file was written by Blender's exporter, else nits.
+    pub fn background_units(&self, files: &[(PathBuf, EmissiveUnits)]) -> EmissiveUnits {
+        self.emissive_units.unwrap_or_else(|| {
+            if files.iter().any(|(_, u)| *u == EmissiveUnits::Blender) {
+                EmissiveUnits::Blender
+            } else {
+                EmissiveUnits::Nits
+            }
+        })
     }
 }

@@ -14,7 +14,7 @@ use crate::camera::{Camera, CameraProjection};
 use crate::film::{Film, develop, exposure_scale, write_exr, write_png};
 use crate::integrator::{PathSettings, SceneView, render_pass};
 use crate::lights::LightSet;
-use crate::material::MaterialTable;
+use crate::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
 use crate::scene::{AlphaMode, Light, LightKind, LoadedScene, Projection};
 
 /// Illuminance of the default sun added to scenes without any light, lux (a clear-sky
@@ -71,15 +71,28 @@ pub fn build_geometry(
     meshes: Query<(&Mesh, &Transform)>,
     materials: Option<ResMut<SceneMaterials>>,
     settings: Res<RenderSettings>,
+    report: Option<Res<LoadReport>>,
 ) {
     let placements: Vec<Placement> =
         meshes.iter().map(|(m, t)| Placement { mesh: m.0.clone(), transform: t.0 }).collect();
     commands.insert_resource(Geometry(SceneGeometry::build(&placements)));
-    let (mats, texs) = match materials {
+    let (mut mats, texs) = match materials {
         Some(mut m) => (std::mem::take(&mut m.materials), std::mem::take(&mut m.textures)),
         None => (Vec::new(), Vec::new()),
     };
-    commands.insert_resource(Materials(MaterialTable::new(mats, texs, settings.emissive_units)));
+    // Emission into nits, per material: the file's units unless overridden.
+    for m in &mut mats {
+        let units = settings.emissive_units.unwrap_or(m.emissive_units);
+        m.emissive = m.emissive.map(|c| c * units.to_nits());
+        m.emissive_units = EmissiveUnits::Nits;
+    }
+    commands.insert_resource(Materials(MaterialTable::new(mats, texs, EmissiveUnits::Nits)));
+    if let Some(rgb) = settings.background {
+        let units = settings
+            .background_units(&report.map(|r| r.0.emissive_units.clone()).unwrap_or_default());
+        let film = Vec3::from(rgb) * units.to_nits() * NITS_TO_RADIANCE;
+        commands.insert_resource(Background(film));
+    }
 }
 
 /// Build: turn the scene's medium descriptions into trackable media.
@@ -164,7 +177,10 @@ pub fn build_sky(
     let kind = match model {
         SkyModelDesc::None => return,
         SkyModelDesc::Uniform(rgb) => {
-            commands.insert_resource(Background(Vec3::from(rgb)));
+            // An explicit background (`--background`, `[render] background`) wins.
+            if settings.background.is_none() {
+                commands.insert_resource(Background(Vec3::from(rgb)));
+            }
             commands.insert_resource(SkyInfo(Some(format!("uniform sky {rgb:?} (film units)"))));
             return;
         }

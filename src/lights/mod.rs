@@ -435,7 +435,7 @@ impl LightSet {
                 if !(cos > 0.0) {
                     return None;
                 }
-                let le = materials.emitted_radiance(sg.material, sg.uv, lambda);
+                let le = materials.surface_emission(&sg, lambda);
                 let pdf = pmf * dist2 / (cos * sg.area);
                 if !(pdf.is_finite() && pdf > 0.0) {
                     return None;

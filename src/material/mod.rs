@@ -23,26 +23,9 @@ pub const LUMENS_PER_WATT: f32 = 683.0;
 /// scale of an [`RgbIlluminantSpectrum`], whose RGB (1, 1, 1) has ∫S ȳ dλ = ∫ȳ dλ.
 pub const NITS_TO_RADIANCE: f32 = 1.0 / (LUMENS_PER_WATT * CIE_Y_INTEGRAL);
 
-/// How emissive factors in a file are to be read.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum EmissiveUnits {
-    /// Luminance in nits (cd/m²), the glTF reading.
-    #[default]
-    Nits,
-    /// Blender's radiometric emission strength (W·m⁻²·sr⁻¹ in Blender's RGB units, which its
-    /// exporter converts to photometric units at 683 lm/W for lights but not for emission).
-    Blender,
-}
-
-impl EmissiveUnits {
-    /// Multiplier from the file's emissive value to nits.
-    pub fn to_nits(self) -> f32 {
-        match self {
-            EmissiveUnits::Nits => 1.0,
-            EmissiveUnits::Blender => LUMENS_PER_WATT,
-        }
-    }
-}
+/// How emissive factors in a file are to be read (defined with the scene data, which
+/// records it per material).
+pub use crate::scene::EmissiveUnits;
 
 /// Materials and textures, ready for shading.
 #[derive(Debug, Default)]
@@ -139,14 +122,25 @@ impl MaterialTable {
         self.prepared.get(id as usize).is_some_and(|p| p.emissive)
     }
 
+    /// Texture lookup of slot `r` at the UV sets `uv` (sets 0 and 1): picks the slot's set
+    /// and applies its KHR_texture_transform before sampling.
     #[inline]
-    fn tex(&self, r: Option<TextureRef>, uv: Vec2) -> Option<Vec4> {
-        r.map(|r| self.textures[r.texture as usize].sample(uv))
+    fn tex(&self, r: Option<TextureRef>, uv: [Vec2; 2]) -> Option<Vec4> {
+        r.map(|r| {
+            let set = if r.texcoord == 1 { uv[1] } else { uv[0] };
+            self.textures[r.texture as usize].sample(r.transform.apply(set))
+        })
     }
 
-    /// Linear RGB emission (already in nits) at `uv` of material `id`.
+    /// Linear RGB emission (already in nits) at `uv` (UV set 0) of material `id`.
     #[inline]
     pub fn emission_nits(&self, id: u32, uv: Vec2) -> Vec3 {
+        self.emission_nits_at(id, [uv, uv])
+    }
+
+    /// Linear RGB emission (already in nits) of material `id` at the UV sets `uv`.
+    #[inline]
+    fn emission_nits_at(&self, id: u32, uv: [Vec2; 2]) -> Vec3 {
         let m = self.get(id);
         let mut e = Vec3::from(m.emissive) * self.emissive_units.to_nits();
         if let Some(t) = self.tex(m.emissive_texture, uv) {
@@ -155,12 +149,32 @@ impl MaterialTable {
         e
     }
 
-    /// Spectral emitted radiance of material `id` at `uv` (front face).
+    /// Spectral emitted radiance of material `id` at `uv` (UV set 0; front face).
     #[inline]
     pub fn emitted_radiance(
         &self,
         id: u32,
         uv: Vec2,
+        lambda: &SampledWavelengths,
+    ) -> SampledSpectrum {
+        self.emitted_radiance_at(id, [uv, uv], lambda)
+    }
+
+    /// Spectral emitted radiance at a surface point (front face), with both UV sets.
+    #[inline]
+    pub fn surface_emission(
+        &self,
+        sg: &SurfaceGeometry,
+        lambda: &SampledWavelengths,
+    ) -> SampledSpectrum {
+        self.emitted_radiance_at(sg.material, [sg.uv, sg.uv1], lambda)
+    }
+
+    #[inline]
+    fn emitted_radiance_at(
+        &self,
+        id: u32,
+        uv: [Vec2; 2],
         lambda: &SampledWavelengths,
     ) -> SampledSpectrum {
         let Some(p) = self.prepared.get(id as usize) else { return SampledSpectrum::ZERO };
@@ -170,8 +184,20 @@ impl MaterialTable {
         if let Some(e) = p.emission {
             return e.sample(lambda);
         }
-        let e = self.emission_nits(id, uv);
+        let e = self.emission_nits_at(id, uv);
         RgbIlluminantSpectrum::new(e * NITS_TO_RADIANCE).sample(lambda)
+    }
+
+    /// Linear RGBA base colour at a surface point: factor × texture (its UV set and
+    /// KHR_texture_transform) × vertex colour (COLOR_0 multiplies it, glTF 2.0 §3.9.2).
+    #[inline]
+    pub fn base_color_at(&self, sg: &SurfaceGeometry) -> Vec4 {
+        let m = self.get(sg.material);
+        let mut base = Vec4::from(m.base_color) * sg.color;
+        if let Some(t) = self.tex(m.base_color_texture, [sg.uv, sg.uv1]) {
+            base *= t;
+        }
+        base
     }
 
     /// Evaluate the material at a hit seen from direction `wo` (unit, pointing away).
@@ -184,10 +210,17 @@ impl MaterialTable {
         u_alpha: f32,
     ) -> SurfaceResponse {
         let m = self.get(sg.material);
-        let mut base = Vec4::from(m.base_color);
-        if let Some(t) = self.tex(m.base_color_texture, sg.uv) {
-            base *= t;
+        let front = wo.dot(sg.ng) >= 0.0;
+        // glTF 2.0 §3.9.5 (doubleSided): "When this value is false, back-face culling is
+        // enabled", so a single-sided glTF surface seen from behind is not there (shadow
+        // rays still stop at it: they do not shade). Surfaces that transmit are exempt:
+        // their back faces are where light leaves a closed mesh. OBJ and built-in
+        // materials have no such convention (`cull_back_face` false).
+        if !front && m.cull_back_face && !m.double_sided && m.transmission <= 0.0 {
+            return SurfaceResponse::PassThrough;
         }
+        let uv = [sg.uv, sg.uv1];
+        let base = self.base_color_at(sg);
         match m.alpha_mode {
             AlphaMode::Opaque => {}
             AlphaMode::Mask(cutoff) => {
@@ -206,11 +239,10 @@ impl MaterialTable {
             // Unlit colours are display values: emit them at film luminance = colour.
             return SurfaceResponse::Unlit(RgbIlluminantSpectrum::new(rgb).sample(lambda));
         }
-        let front = wo.dot(sg.ng) >= 0.0;
         // Shading normal, with the normal map applied (glTF 2.0 §3.9.3).
         let mut ns = sg.ns;
         let mut tangent = sg.tangent.truncate();
-        if let Some(t) = self.tex(m.normal_texture, sg.uv) {
+        if let Some(t) = self.tex(m.normal_texture, uv) {
             let handed = if sg.tangent.w < 0.0 { -1.0 } else { 1.0 };
             if tangent.length_squared() < 1e-12 {
                 tangent = sg.dpdu;
@@ -227,7 +259,8 @@ impl MaterialTable {
                 ns = mapped;
             }
         }
-        // Both faces scatter: the frame turns to the side the ray came from.
+        // Double-sided (or transmitting) back faces scatter: the frame turns to the side
+        // the ray came from.
         if !front {
             ns = -ns;
         }
@@ -237,7 +270,7 @@ impl MaterialTable {
         let frame = Frame::from_normal_tangent(ns, tangent);
 
         let (mut metallic, mut roughness) = (m.metallic, m.roughness);
-        if let Some(t) = self.tex(m.metallic_roughness_texture, sg.uv) {
+        if let Some(t) = self.tex(m.metallic_roughness_texture, uv) {
             roughness *= t.y;
             metallic *= t.z;
         }
@@ -259,7 +292,7 @@ impl MaterialTable {
             })
         };
         let emission = if front || m.double_sided {
-            self.emitted_radiance(sg.material, sg.uv, lambda)
+            self.emitted_radiance_at(sg.material, uv, lambda)
         } else {
             SampledSpectrum::ZERO
         };

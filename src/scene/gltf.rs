@@ -15,8 +15,20 @@
 //!   that primitive, with a warning. Non-finite UVs → error; non-finite tangents → dropped.
 //! - TRIANGLE_STRIP / TRIANGLE_FAN are triangulated (spec §3.7.2.1 winding);
 //!   POINTS / LINES / LINE_LOOP / LINE_STRIP are skipped with a warning.
-//! - Only TEXCOORD_0 is loaded; a slot using another set keeps its `texcoord` and warns.
-//! - KHR_texture_transform is *not* applied (listed as unsupported, warned).
+//! - TEXCOORD_0 and TEXCOORD_1 are loaded (a slot on a higher set warns and uses set 0).
+//!   KHR_texture_transform (offset, rotation, scale, texCoord override) is applied on every
+//!   slot. COLOR_0 (RGB or RGBA; float, normalised u8 or u16) multiplies the base colour.
+//! - Samplers: wrapS/wrapT (REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT) per axis and the
+//!   magnification filter (NEAREST or LINEAR) are honoured. There are no mipmaps: the
+//!   minification filter is ignored and every lookup uses the magnification filter (a path
+//!   tracer averages many samples per pixel, which filters minified textures by
+//!   supersampling, at the cost of more noise on far, high-frequency textures).
+//! - A normal-mapped primitive without TANGENT gets MikkTSpace tangents from the UV set of
+//!   its normal texture (see [`super::tangents`]).
+//! - doubleSided false: back faces are culled (rays pass through them), as the spec says.
+//! - Files written by Blender's exporter (`asset.generator` "Khronos glTF Blender I/O …")
+//!   have their emission marked [`EmissiveUnits::Blender`] (radiometric strength).
+//! - An extension used but not supported gets exactly one warning per file.
 //! - A missing image file is an error ([`SceneErrorKind::MissingTexture`]); an image that
 //!   cannot be decoded (webp, ktx2, corrupt) is a warning and its slots are dropped.
 //! - Each glTF primitive becomes one [`MeshData`] (one material each); all nodes that use
@@ -68,6 +80,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_transmission",
     "KHR_materials_unlit",
     "KHR_materials_volume",
+    "KHR_texture_transform",
     "EXT_mesh_gpu_instancing",
 ];
 
@@ -104,21 +117,33 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
         generator: doc.as_json().asset.generator.clone(),
         ..Default::default()
     };
-    for ext in doc.extensions_used() {
+    // One warning per unsupported extension and file, whether it is only used or also
+    // required (a required one must be listed in extensionsUsed too, but a file may forget).
+    let required: Vec<&str> = doc.extensions_required().collect();
+    let mut listed: Vec<&str> = doc.extensions_used().collect();
+    for ext in &required {
+        if !listed.contains(ext) {
+            listed.push(ext);
+        }
+    }
+    for ext in listed {
         if SUPPORTED_EXTENSIONS.contains(&ext) {
             info.extensions_supported.push(ext.to_string());
-        } else {
+        } else if !info.extensions_unsupported.iter().any(|e| e == ext) {
             info.extensions_unsupported.push(ext.to_string());
-            info.warnings.push(format!("glTF extension {ext} is not supported; ignored"));
+            info.warnings.push(if required.contains(&ext) {
+                format!("required glTF extension {ext} is not supported; rendering without it")
+            } else {
+                format!("glTF extension {ext} is not supported; ignored")
+            });
         }
     }
-    for ext in doc.extensions_required() {
-        if !SUPPORTED_EXTENSIONS.contains(&ext) {
-            info.warnings.push(format!(
-                "required glTF extension {ext} is not supported; rendering without it"
-            ));
-        }
-    }
+    let units = if is_blender_generator(info.generator.as_deref()) {
+        EmissiveUnits::Blender
+    } else {
+        EmissiveUnits::Nits
+    };
+    info.emissive_units.push((path.to_path_buf(), units));
 
     let buffers = load_buffers(&doc, &dir, g.blob)?;
     let mut ld = Loader {
@@ -130,6 +155,8 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
         texture_cache: HashMap::new(),
         dir: dir.clone(),
         medium_mesh_cache: HashMap::new(),
+        emissive_units: units,
+        features: FileFeatures::default(),
     };
     let images = ld.decode_images(&dir)?;
     ld.load_materials(&images);
@@ -137,6 +164,7 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
 
     let Some(scene) = doc.default_scene().or_else(|| doc.scenes().next()) else {
         ld.scene.info.warnings.push("file has no scenes; nothing loaded".into());
+        ld.finish_features(path);
         return Ok(ld.scene);
     };
     ld.scene.info.scene_extras = parse_extras(scene.extras());
@@ -147,6 +175,7 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
     for node in scene.nodes() {
         ld.walk(node, Mat4::IDENTITY, &mut stack)?;
     }
+    ld.finish_features(path);
     Ok(ld.scene)
 }
 
@@ -338,6 +367,52 @@ fn parse_extras(extras: &gltf::json::Extras) -> Option<serde_json::Value> {
 /// Key of a decoded texture: (image index, sRGB?, wrap s, wrap t, filter).
 type TexKey = (usize, bool, u8, u8, u8);
 
+/// A texture slot's UV set and KHR_texture_transform, as the file gives them.
+struct SlotUv {
+    texcoord: u32,
+    transform: Option<UvTransform>,
+}
+
+impl SlotUv {
+    /// From the glTF `textureInfo` fields: the extension's `texCoord` overrides the slot's.
+    fn new(tex_coord: u32, tt: Option<gltf::texture::TextureTransform>) -> Self {
+        match tt {
+            None => SlotUv { texcoord: tex_coord, transform: None },
+            Some(t) => SlotUv {
+                texcoord: t.tex_coord().unwrap_or(tex_coord),
+                transform: Some(UvTransform::from_offset_rotation_scale(
+                    t.offset(),
+                    t.rotation(),
+                    t.scale(),
+                )),
+            },
+        }
+    }
+
+    /// From a raw `KHR_texture_transform` object (the gltf crate types the extension only
+    /// on plain `textureInfo`, not on `normalTextureInfo`). Missing fields take the
+    /// extension's defaults; fields of the wrong type count as missing.
+    fn from_json(tex_coord: u32, ext: Option<&serde_json::Value>) -> Self {
+        let Some(e) = ext else { return SlotUv { texcoord: tex_coord, transform: None } };
+        let pair = |k: &str, d: [f32; 2]| {
+            e.get(k)
+                .and_then(|v| v.as_array())
+                .filter(|a| a.len() == 2)
+                .and_then(|a| Some([a[0].as_f64()? as f32, a[1].as_f64()? as f32]))
+                .unwrap_or(d)
+        };
+        let rotation = e.get("rotation").and_then(|v| v.as_f64()).unwrap_or(0.0) as f32;
+        SlotUv {
+            texcoord: e.get("texCoord").and_then(|v| v.as_u64()).map_or(tex_coord, |t| t as u32),
+            transform: Some(UvTransform::from_offset_rotation_scale(
+                pair("offset", [0.0, 0.0]),
+                rotation,
+                pair("scale", [1.0, 1.0]),
+            )),
+        }
+    }
+}
+
 struct Loader<'a> {
     doc: &'a gltf::Document,
     buffers: &'a [Vec<u8>],
@@ -351,6 +426,10 @@ struct Loader<'a> {
     dir: PathBuf,
     /// glTF mesh index → merged boundary mesh of a medium node.
     medium_mesh_cache: HashMap<usize, Arc<MeshData>>,
+    /// How this file's emission is meant (Blender's exporter: radiometric).
+    emissive_units: EmissiveUnits,
+    /// What the file uses, for `brume info`.
+    features: FileFeatures,
 }
 
 impl<'a> Loader<'a> {
@@ -517,23 +596,33 @@ impl<'a> Loader<'a> {
         &mut self,
         images: &[Option<image::DynamicImage>],
         tex: gltf::Texture,
-        texcoord: u32,
+        uv: SlotUv,
         srgb: bool,
-        has_transform: bool,
         slot: &str,
     ) -> Option<TextureRef> {
         let image_index = tex.source().index();
         let img = images.get(image_index)?.as_ref()?;
-        if texcoord != 0 {
+        let mut texcoord = uv.texcoord;
+        if texcoord > 1 {
             self.scene.info.warnings.push(format!(
-                "{slot} texture uses TEXCOORD_{texcoord}; only TEXCOORD_0 is loaded"
+                "{slot} texture uses TEXCOORD_{texcoord}; only sets 0 and 1 are loaded, using 0"
             ));
+            texcoord = 0;
         }
-        if has_transform {
-            self.scene
-                .info
-                .warnings
-                .push(format!("{slot} texture has KHR_texture_transform, which is ignored"));
+        if texcoord == 1 {
+            self.features.uv1_slots += 1;
+        }
+        let mut transform = UvTransform::IDENTITY;
+        if let Some(t) = uv.transform {
+            self.features.texture_transforms += 1;
+            if !t.row_u.iter().chain(&t.row_v).all(|c| c.is_finite()) {
+                self.scene
+                    .info
+                    .warnings
+                    .push(format!("{slot} texture: non-finite KHR_texture_transform; ignored"));
+            } else {
+                transform = t;
+            }
         }
         let s = tex.sampler();
         let wrap = |w: gltf::texture::WrappingMode| match w {
@@ -546,6 +635,9 @@ impl<'a> Loader<'a> {
             Some(gltf::texture::MagFilter::Nearest) => Filter::Nearest,
             _ => Filter::Linear,
         };
+        if ws != Wrap::Repeat || wt != Wrap::Repeat || filter != Filter::Linear {
+            self.features.non_default_samplers += 1;
+        }
         let key = (image_index, srgb, ws as u8, wt as u8, filter as u8);
         let index = match self.texture_cache.get(&key) {
             Some(&i) => i,
@@ -573,7 +665,7 @@ impl<'a> Loader<'a> {
                 i
             }
         };
-        Some(TextureRef { texture: index, texcoord })
+        Some(TextureRef { texture: index, texcoord, transform })
     }
 
     fn load_materials(&mut self, images: &[Option<image::DynamicImage>]) {
@@ -588,50 +680,34 @@ impl<'a> Loader<'a> {
             mat.metallic = pbr.metallic_factor();
             mat.roughness = pbr.roughness_factor();
             if let Some(t) = pbr.base_color_texture() {
-                let tt = t.texture_transform().is_some();
-                mat.base_color_texture = self.texture_slot(
-                    images,
-                    t.texture(),
-                    t.tex_coord(),
-                    true,
-                    tt,
-                    &format!("{name}: baseColor"),
-                );
+                let uv = SlotUv::new(t.tex_coord(), t.texture_transform());
+                mat.base_color_texture =
+                    self.texture_slot(images, t.texture(), uv, true, &format!("{name}: baseColor"));
             }
             if let Some(t) = pbr.metallic_roughness_texture() {
-                let tt = t.texture_transform().is_some();
+                let uv = SlotUv::new(t.tex_coord(), t.texture_transform());
                 mat.metallic_roughness_texture = self.texture_slot(
                     images,
                     t.texture(),
-                    t.tex_coord(),
+                    uv,
                     false,
-                    tt,
                     &format!("{name}: metallicRoughness"),
                 );
             }
             if let Some(t) = m.normal_texture() {
                 mat.normal_scale = t.scale();
-                mat.normal_texture = self.texture_slot(
-                    images,
-                    t.texture(),
-                    t.tex_coord(),
-                    false,
-                    false,
-                    &format!("{name}: normal"),
-                );
+                let uv =
+                    SlotUv::from_json(t.tex_coord(), t.extension_value("KHR_texture_transform"));
+                mat.normal_texture =
+                    self.texture_slot(images, t.texture(), uv, false, &format!("{name}: normal"));
             }
             let strength = m.emissive_strength().unwrap_or(1.0);
             mat.emissive = m.emissive_factor().map(|c| c * strength);
+            mat.emissive_units = self.emissive_units;
             if let Some(t) = m.emissive_texture() {
-                let tt = t.texture_transform().is_some();
-                mat.emissive_texture = self.texture_slot(
-                    images,
-                    t.texture(),
-                    t.tex_coord(),
-                    true,
-                    tt,
-                    &format!("{name}: emissive"),
-                );
+                let uv = SlotUv::new(t.tex_coord(), t.texture_transform());
+                mat.emissive_texture =
+                    self.texture_slot(images, t.texture(), uv, true, &format!("{name}: emissive"));
             }
             mat.alpha_mode = match m.alpha_mode() {
                 gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
@@ -639,6 +715,7 @@ impl<'a> Loader<'a> {
                 gltf::material::AlphaMode::Blend => AlphaMode::Blend,
             };
             mat.double_sided = m.double_sided();
+            mat.cull_back_face = true;
             if let Some(s) = m.specular() {
                 mat.specular_factor = s.specular_factor();
                 mat.specular_color = s.specular_color_factor();
@@ -658,7 +735,8 @@ impl<'a> Loader<'a> {
 
     fn default_material(&mut self) -> u32 {
         *self.default_material.get_or_insert_with(|| {
-            self.scene.materials.push(Material::default());
+            // The glTF default material is single-sided, so its back faces are culled too.
+            self.scene.materials.push(Material { cull_back_face: true, ..Material::default() });
             (self.scene.materials.len() - 1) as u32
         })
     }
@@ -685,7 +763,10 @@ impl<'a> Loader<'a> {
             let prims = self.mesh(&mesh)?;
             let extras = parse_extras(node.extras());
             let transforms: Vec<Mat4> = match self.gpu_instances(&node)? {
-                Some(locals) => locals.into_iter().map(|m| world * m).collect(),
+                Some(locals) => {
+                    self.features.gpu_instanced_nodes += 1;
+                    locals.into_iter().map(|m| world * m).collect()
+                }
                 None => vec![world],
             };
             let is_medium = match &extras {
@@ -1128,33 +1209,9 @@ impl<'a> Loader<'a> {
                 }
             }
         }
-        let mut uvs: Vec<Vec2> = Vec::new();
-        if let Some(acc) = prim.get(&Semantic::TexCoords(0)) {
-            if self.check_accessor(
-                &acc,
-                &format!("mesh \"{name}\" TEXCOORD_0"),
-                &[DataType::F32, DataType::U8, DataType::U16],
-                Dimensions::Vec2,
-            )? {
-                uvs = reader
-                    .read_tex_coords(0)
-                    .map(|t| t.into_f32().map(Vec2::from_array).collect())
-                    .unwrap_or_default();
-                if uvs.len() != n {
-                    return Err(K::Gltf(format!(
-                        "mesh \"{name}\": TEXCOORD_0 has {} entries for {n} vertices",
-                        uvs.len()
-                    )));
-                }
-                if let Some(i) = uvs.iter().position(|uv| !uv.is_finite()) {
-                    return Err(K::NonFiniteAttribute {
-                        mesh: name,
-                        attribute: "TEXCOORD_0".into(),
-                        index: i,
-                    });
-                }
-            }
-        }
+        let uvs = self.uv_set(prim, 0, &name, n)?;
+        let uvs1 = self.uv_set(prim, 1, &name, n)?;
+        let colors = self.vertex_colors(prim, &name, n)?;
         let mut tangents: Vec<Vec4> = Vec::new();
         if let Some(acc) = prim.get(&Semantic::Tangents) {
             if self.check_accessor(
@@ -1181,8 +1238,23 @@ impl<'a> Loader<'a> {
             Some(i) if i < self.scene.materials.len() => i as u32,
             _ => self.default_material(),
         };
-        let mut m =
-            MeshData { name, positions, normals: Vec::new(), uvs, tangents, indices, material };
+        if !uvs1.is_empty() {
+            self.features.uv1_primitives += 1;
+        }
+        if !colors.is_empty() {
+            self.features.vertex_color_primitives += 1;
+        }
+        let mut m = MeshData {
+            name,
+            positions,
+            normals: Vec::new(),
+            uvs,
+            uvs1,
+            colors,
+            tangents,
+            indices,
+            material,
+        };
         if normals.is_empty() {
             flatten_with_face_normals(&mut m);
         } else {
@@ -1201,7 +1273,124 @@ impl<'a> Loader<'a> {
             self.scene.info.warnings.push(format!("mesh \"{}\": no triangles; skipped", m.name));
             return Ok(None);
         }
+        // Normal map without tangents: MikkTSpace from the normal texture's UV set.
+        let normal_set = self
+            .scene
+            .materials
+            .get(m.material as usize)
+            .and_then(|mat| mat.normal_texture)
+            .map(|t| t.texcoord);
+        if let Some(set) = normal_set
+            && m.tangents.is_empty()
+        {
+            if super::tangents::generate_tangents(&mut m, set) {
+                self.features.generated_tangents += 1;
+            } else {
+                self.scene.info.warnings.push(format!(
+                    "mesh \"{}\": normal map but no TANGENT, and no MikkTSpace tangents could \
+                     be made (no TEXCOORD_{set}?); the UV gradient is used instead",
+                    m.name
+                ));
+            }
+        }
         Ok(Some(m))
+    }
+
+    /// TEXCOORD_`set` of a primitive (float, or normalised u8/u16), or empty when absent.
+    fn uv_set(
+        &mut self,
+        prim: &gltf::Primitive,
+        set: u32,
+        name: &str,
+        n: usize,
+    ) -> Result<Vec<Vec2>, K> {
+        let attr = format!("TEXCOORD_{set}");
+        let Some(acc) = prim.get(&Semantic::TexCoords(set)) else { return Ok(Vec::new()) };
+        if !self.check_accessor(
+            &acc,
+            &format!("mesh \"{name}\" {attr}"),
+            &[DataType::F32, DataType::U8, DataType::U16],
+            Dimensions::Vec2,
+        )? {
+            return Ok(Vec::new());
+        }
+        let buffers = self.buffers;
+        let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+        let uvs: Vec<Vec2> = reader
+            .read_tex_coords(set)
+            .map(|t| t.into_f32().map(Vec2::from_array).collect())
+            .unwrap_or_default();
+        if uvs.len() != n {
+            return Err(K::Gltf(format!(
+                "mesh \"{name}\": {attr} has {} entries for {n} vertices",
+                uvs.len()
+            )));
+        }
+        if let Some(i) = uvs.iter().position(|uv| !uv.is_finite()) {
+            return Err(K::NonFiniteAttribute {
+                mesh: name.to_string(),
+                attribute: attr,
+                index: i,
+            });
+        }
+        Ok(uvs)
+    }
+
+    /// COLOR_0 (RGB or RGBA; float, normalised u8 or u16) as linear RGBA, or empty.
+    fn vertex_colors(
+        &mut self,
+        prim: &gltf::Primitive,
+        name: &str,
+        n: usize,
+    ) -> Result<Vec<Vec4>, K> {
+        let Some(acc) = prim.get(&Semantic::Colors(0)) else { return Ok(Vec::new()) };
+        let dims =
+            if acc.dimensions() == Dimensions::Vec3 { Dimensions::Vec3 } else { Dimensions::Vec4 };
+        if !self.check_accessor(
+            &acc,
+            &format!("mesh \"{name}\" COLOR_0"),
+            &[DataType::F32, DataType::U8, DataType::U16],
+            dims,
+        )? {
+            return Ok(Vec::new());
+        }
+        let buffers = self.buffers;
+        let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+        let colors: Vec<Vec4> = reader
+            .read_colors(0)
+            .map(|c| c.into_rgba_f32().map(Vec4::from_array).collect())
+            .unwrap_or_default();
+        if colors.len() != n {
+            return Err(K::Gltf(format!(
+                "mesh \"{name}\": COLOR_0 has {} entries for {n} vertices",
+                colors.len()
+            )));
+        }
+        if let Some(i) = colors.iter().position(|c| !c.is_finite()) {
+            return Err(K::NonFiniteAttribute {
+                mesh: name.to_string(),
+                attribute: "COLOR_0".into(),
+                index: i,
+            });
+        }
+        // glTF colours are in [0, 1]; clamp what a careless writer puts outside.
+        Ok(colors.into_iter().map(|c| c.clamp(Vec4::ZERO, Vec4::ONE)).collect())
+    }
+
+    /// Counts the materials' features and files the summary in the scene info.
+    fn finish_features(&mut self, path: &Path) {
+        let f = &mut self.features;
+        for m in &self.scene.materials {
+            f.blend_materials += (m.alpha_mode == AlphaMode::Blend) as usize;
+            f.mask_materials += matches!(m.alpha_mode, AlphaMode::Mask(_)) as usize;
+            f.double_sided_materials += m.double_sided as usize;
+            f.unlit_materials += m.unlit as usize;
+            f.emissive_materials += m.emissive.iter().any(|&c| c > 0.0) as usize;
+        }
+        f.placements = self.scene.meshes.len();
+        f.cameras = self.scene.cameras.len();
+        f.lights = self.scene.lights.len();
+        self.scene.info.features.push((path.to_path_buf(), std::mem::take(f)));
     }
 }
 

@@ -25,6 +25,7 @@ pub mod primitives;
 pub mod procedural;
 pub mod scene_file;
 pub mod sky_spec;
+pub mod tangents;
 pub mod texture;
 
 pub use self::gltf::load_gltf;

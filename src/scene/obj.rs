@@ -152,6 +152,7 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
             tangents: Vec::new(),
             indices,
             material,
+            ..Default::default()
         };
         scene.meshes.push(MeshInstance {
             mesh: Arc::new(data),
@@ -214,7 +215,7 @@ fn convert_material(
                 s
             }
         };
-        mat.base_color_texture = slot.map(|texture| TextureRef { texture, texcoord: 0 });
+        mat.base_color_texture = slot.map(|texture| TextureRef::new(texture, 0));
     }
     Ok(mat)
 }

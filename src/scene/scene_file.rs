@@ -212,6 +212,13 @@ pub struct RenderSection {
     /// Most volume scattering events between two surface events (the seed paper's N);
     /// 0 = attenuation only, 1 = single scattering; absent = unbounded.
     pub max_volume_events: Option<u32>,
+    /// Uniform background, linear RGB in the scene's emission units (nits, or
+    /// W·m⁻²·sr⁻¹ when the assets come from Blender or `emissive_units = "blender"`),
+    /// each ≥ 0.
+    pub background: Option<[f32; 3]>,
+    /// How the assets' emissive factors are read: `"nits"` or `"blender"`; absent = per
+    /// file (Blender's exporter → blender, else nits).
+    pub emissive_units: Option<String>,
 }
 
 /// Uniform or per-axis scale (`scale = 2.0` or `scale = [1, 2, 1]`).
@@ -911,6 +918,18 @@ fn validate(sf: &SceneFile) -> Result<(), K> {
             });
         }
     }
+    if let Some(b) = r.background {
+        if !b.iter().all(|c| c.is_finite() && *c >= 0.0) {
+            return Err(K::InvalidValue {
+                key: "render.background".into(),
+                message: format!("{b:?}: each component must be finite and ≥ 0"),
+            });
+        }
+    }
+    if let Some(u) = &r.emissive_units {
+        u.parse::<super::EmissiveUnits>()
+            .map_err(|m| K::InvalidValue { key: "render.emissive_units".into(), message: m })?;
+    }
     if let Some(e) = r.exposure {
         if !e.is_finite() {
             return Err(K::InvalidValue {
@@ -1053,7 +1072,7 @@ pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneErr
                 })?
             };
             part.textures.push(t);
-            material.base_color_texture = Some(TextureRef { texture: 0, texcoord: 0 });
+            material.base_color_texture = Some(TextureRef::new(0, 0));
         }
         part.materials.push(material);
         let mut mesh = o.mesh();

@@ -19,6 +19,11 @@ pub struct MeshData {
     pub normals: Vec<Vec3>,
     /// Per-vertex texture coordinates set 0 (empty when absent).
     pub uvs: Vec<Vec2>,
+    /// Per-vertex texture coordinates set 1 (glTF TEXCOORD_1; empty when absent).
+    pub uvs1: Vec<Vec2>,
+    /// Per-vertex linear RGBA colour (glTF COLOR_0), multiplying the base colour; empty
+    /// when absent (= white).
+    pub colors: Vec<Vec4>,
     /// Per-vertex tangents (xyz unit, w = handedness ±1); empty when absent.
     pub tangents: Vec<Vec4>,
     /// Triangle list, 3 indices per triangle, each `< positions.len()` (validated).
@@ -64,8 +69,65 @@ pub enum AlphaMode {
 pub struct TextureRef {
     /// Index into [`LoadedScene::textures`].
     pub texture: u32,
-    /// Which UV set (only 0 is loaded at present).
+    /// Which UV set: 0 (TEXCOORD_0) or 1 (TEXCOORD_1); already overridden by
+    /// KHR_texture_transform's `texCoord` where given.
     pub texcoord: u32,
+    /// KHR_texture_transform of this slot (identity when absent).
+    pub transform: UvTransform,
+}
+
+impl TextureRef {
+    /// A slot on UV set `texcoord` without a transform.
+    pub fn new(texture: u32, texcoord: u32) -> Self {
+        Self { texture, texcoord, transform: UvTransform::IDENTITY }
+    }
+}
+
+/// An affine map of texture coordinates, uv' = M·(u, v, 1) with the 2×3 matrix
+/// `[[m00, m01, m02], [m10, m11, m12]]` (KHR_texture_transform).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    /// Row 0: u' = m[0]·u + m[1]·v + m[2].
+    pub row_u: [f32; 3],
+    /// Row 1: v' = m[0]·u + m[1]·v + m[2].
+    pub row_v: [f32; 3],
+}
+
+impl Default for UvTransform {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl UvTransform {
+    /// uv' = uv.
+    pub const IDENTITY: UvTransform =
+        UvTransform { row_u: [1.0, 0.0, 0.0], row_v: [0.0, 1.0, 0.0] };
+
+    /// KHR_texture_transform: uv' = T(offset) · R(rotation) · S(scale) · uv, with the
+    /// rotation turning the UVs counter-clockwise (the image clockwise) by `rotation`
+    /// radians: u' = cos·sᵤu + sin·sᵥv + oᵤ, v' = −sin·sᵤu + cos·sᵥv + oᵥ. (The
+    /// extension's README: its example — offset (0, 1), rotation π/2, scale ½ — maps the
+    /// unit square onto the lower-left quadrant of the image, which fixes the sign.)
+    pub fn from_offset_rotation_scale(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> Self {
+        let (s, c) = rotation.sin_cos();
+        UvTransform {
+            row_u: [c * scale[0], s * scale[1], offset[0]],
+            row_v: [-s * scale[0], c * scale[1], offset[1]],
+        }
+    }
+
+    /// True for the identity map.
+    pub fn is_identity(&self) -> bool {
+        *self == Self::IDENTITY
+    }
+
+    /// Applies the map.
+    #[inline]
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let (a, b) = (self.row_u, self.row_v);
+        Vec2::new(a[0] * uv.x + a[1] * uv.y + a[2], b[0] * uv.x + b[1] * uv.y + b[2])
+    }
 }
 
 /// glTF metallic-roughness material (glTF 2.0 spec §3.9 and appendix B), linear values.
@@ -88,14 +150,21 @@ pub struct Material {
     /// Normal map scale.
     pub normal_scale: f32,
     /// Linear RGB emission, already multiplied by KHR_materials_emissive_strength.
-    /// Units: nits (cd/m²) per glTF for a white (1,1,1) factor; see `film` for conversion.
+    /// Units: `emissive_units` (nits, cd/m², for glTF; W·m⁻²·sr⁻¹ for Blender files).
     pub emissive: [f32; 3],
     /// Emissive texture (sRGB-decoded), multiplied with `emissive`.
     pub emissive_texture: Option<TextureRef>,
+    /// How the file meant `emissive` (nits, or Blender's radiometric strength); the
+    /// renderer turns it into nits, unless `--emissive-units` overrides it.
+    pub emissive_units: EmissiveUnits,
     /// Alpha mode.
     pub alpha_mode: AlphaMode,
-    /// Whether back faces are shaded (glTF doubleSided).
+    /// Whether back faces are shaded and emit (glTF doubleSided).
     pub double_sided: bool,
+    /// A single-sided (`double_sided` false) back face is culled: rays pass through it, as
+    /// glTF 2.0 §3.9.5 says (back-face culling). Set by the glTF loader; OBJ and built-in
+    /// materials keep `false` (their back faces scatter, only their emission is one-sided).
+    pub cull_back_face: bool,
     /// KHR_materials_specular specularFactor in [0, 1] (default 1; 0 = no dielectric specular).
     pub specular_factor: f32,
     /// KHR_materials_specular specularColorFactor, linear (default 1,1,1).
@@ -136,8 +205,10 @@ impl Default for Material {
             normal_scale: 1.0,
             emissive: [0.0; 3],
             emissive_texture: None,
+            emissive_units: EmissiveUnits::Nits,
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
+            cull_back_face: false,
             specular_factor: 1.0,
             specular_color: [1.0; 3],
             ior: 1.5,
@@ -146,6 +217,59 @@ impl Default for Material {
             volume: None,
         }
     }
+}
+
+/// How emissive factors in a file are to be read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EmissiveUnits {
+    /// Luminance in nits (cd/m²), the glTF reading.
+    #[default]
+    Nits,
+    /// Blender's radiometric emission strength (W·m⁻²·sr⁻¹ in Blender's RGB units). Its glTF
+    /// exporter converts lights to photometric units at 683 lm/W ("Standard" lighting mode)
+    /// but writes emission strength unconverted, so 1 W·m⁻²·sr⁻¹ here is 683 nits.
+    Blender,
+}
+
+impl EmissiveUnits {
+    /// Luminous efficacy Blender's exporter uses for its "Standard" light units, lm/W
+    /// (the SI definition of the candela at 555 nm).
+    pub const BLENDER_LUMENS_PER_WATT: f32 = 683.0;
+
+    /// Multiplier from the file's emissive value to nits.
+    pub fn to_nits(self) -> f32 {
+        match self {
+            EmissiveUnits::Nits => 1.0,
+            EmissiveUnits::Blender => Self::BLENDER_LUMENS_PER_WATT,
+        }
+    }
+
+    /// `nits` or `blender`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EmissiveUnits::Nits => "nits",
+            EmissiveUnits::Blender => "blender",
+        }
+    }
+}
+
+impl std::str::FromStr for EmissiveUnits {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "nits" => Ok(EmissiveUnits::Nits),
+            "blender" => Ok(EmissiveUnits::Blender),
+            other => Err(format!("unknown emissive units '{other}' (nits, blender)")),
+        }
+    }
+}
+
+/// The `asset.generator` prefix of Blender's glTF exporter (Khronos glTF Blender I/O).
+pub const BLENDER_GENERATOR_PREFIX: &str = "Khronos glTF Blender I/O";
+
+/// True when a glTF `asset.generator` says Blender's exporter wrote the file.
+pub fn is_blender_generator(generator: Option<&str>) -> bool {
+    generator.is_some_and(|g| g.trim_start().starts_with(BLENDER_GENERATOR_PREFIX))
 }
 
 /// Texture coordinate wrap mode (glTF sampler).
@@ -562,6 +686,73 @@ pub struct SceneInfo {
     pub warnings: Vec<String>,
     /// glTF `scenes[i].extras` of the loaded scene (Blender scene Custom Properties).
     pub scene_extras: Option<serde_json::Value>,
+    /// Per source file: the emission units its producer implies (Blender files: Blender).
+    pub emissive_units: Vec<(PathBuf, EmissiveUnits)>,
+    /// Per source file: the features it uses, for `brume info`.
+    pub features: Vec<(PathBuf, FileFeatures)>,
+}
+
+/// What one file uses, as `brume info` lists it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FileFeatures {
+    /// Texture slots with a KHR_texture_transform.
+    pub texture_transforms: usize,
+    /// Texture slots reading TEXCOORD_1.
+    pub uv1_slots: usize,
+    /// Primitives with TEXCOORD_1 (loaded).
+    pub uv1_primitives: usize,
+    /// Primitives with COLOR_0.
+    pub vertex_color_primitives: usize,
+    /// Primitives whose tangents were generated (MikkTSpace).
+    pub generated_tangents: usize,
+    /// Mesh placements (instances) and distinct meshes.
+    pub placements: usize,
+    /// Nodes using EXT_mesh_gpu_instancing.
+    pub gpu_instanced_nodes: usize,
+    /// Cameras.
+    pub cameras: usize,
+    /// Punctual lights.
+    pub lights: usize,
+    /// Materials that are alpha-blended, alpha-masked, double-sided, unlit, emissive.
+    pub blend_materials: usize,
+    /// Alpha-masked materials.
+    pub mask_materials: usize,
+    /// Double-sided materials.
+    pub double_sided_materials: usize,
+    /// Unlit materials.
+    pub unlit_materials: usize,
+    /// Emissive materials.
+    pub emissive_materials: usize,
+    /// Samplers other than the default (repeat, linear): nearest or clamp/mirror.
+    pub non_default_samplers: usize,
+}
+
+impl FileFeatures {
+    /// One line: the features that are present (`none` when nothing notable is).
+    pub fn summary(&self) -> String {
+        let mut v = Vec::new();
+        let mut add = |n: usize, what: &str| {
+            if n > 0 {
+                v.push(format!("{what} ×{n}"));
+            }
+        };
+        add(self.texture_transforms, "texture transforms");
+        add(self.uv1_slots, "texture slots on TEXCOORD_1");
+        add(self.uv1_primitives, "primitives with TEXCOORD_1");
+        add(self.vertex_color_primitives, "primitives with vertex colours");
+        add(self.generated_tangents, "primitives with generated (MikkTSpace) tangents");
+        add(self.placements, "mesh placements");
+        add(self.gpu_instanced_nodes, "EXT_mesh_gpu_instancing nodes");
+        add(self.cameras, "cameras");
+        add(self.lights, "punctual lights");
+        add(self.blend_materials, "alpha-blend materials");
+        add(self.mask_materials, "alpha-mask materials");
+        add(self.double_sided_materials, "double-sided materials");
+        add(self.unlit_materials, "unlit materials");
+        add(self.emissive_materials, "emissive materials");
+        add(self.non_default_samplers, "non-default samplers");
+        if v.is_empty() { "none".into() } else { v.join(", ") }
+    }
 }
 
 /// Everything a loader produced. Indices inside (materials, textures) are local to it;
@@ -663,5 +854,7 @@ impl LoadedScene {
         if self.info.scene_extras.is_none() {
             self.info.scene_extras = i.scene_extras;
         }
+        self.info.emissive_units.extend(i.emissive_units);
+        self.info.features.extend(i.features);
     }
 }

@@ -57,6 +57,8 @@ pub fn flat_sphere(radius: f32, rings: u32, segments: u32, material: u32) -> Mes
         positions,
         normals,
         tangents: vec![],
+        uvs1: vec![],
+        colors: vec![],
         indices,
         material,
     }
@@ -75,6 +77,8 @@ pub fn ground_quad(half: f32, material: u32) -> MeshData {
         normals: vec![Vec3::Y; 4],
         uvs: vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y],
         tangents: vec![],
+        uvs1: vec![],
+        colors: vec![],
         indices: vec![0, 2, 1, 0, 3, 2],
         material,
     }
