@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Render every .gltf/.glb/.obj under the given folder at a tiny size. Fails on a crash,
 # a panic, a non-zero exit that is not a clear "unsupported" error, or a NaN/Inf/negative
-# pixel in the linear EXR. Prints a table of what happened to each file.
+# pixel in the linear EXR. Prints a table of what happened to each file, and under each
+# file the features `brume info` finds in it (extensions, texture transforms, UV sets,
+# vertex colours, instancing, cameras, lights, emission units...). `brume info` failing on
+# a file that renders is a failure too.
 set -uo pipefail
 root=${1:?usage: conformance.sh ASSET_DIR}
 bin=${BRUME_BIN:-target/release/brume}
@@ -16,7 +19,11 @@ while IFS= read -r -d '' f; do
     if ! "$bin" stats "$out/img.exr" --require-finite >>"$log" 2>&1; then
       echo "FAIL (bad pixels)  $f"; sed 's/^/    /' "$log"; fail=$((fail+1)); continue
     fi
+    if ! "$bin" info "$f" >"$out/info.txt" 2>&1; then
+      echo "FAIL (info)        $f"; sed 's/^/    /' "$out/info.txt"; fail=$((fail+1)); continue
+    fi
     echo "ok                 $f"; ok=$((ok+1))
+    grep -E '^(features of|extensions|emissive units)' "$out/info.txt" | sed 's/^/    /'
   else
     rc=$?
     if grep -q "panicked" "$log" || [ $rc -gt 1 ]; then

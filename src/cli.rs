@@ -257,7 +257,7 @@ fn emissive_units_report(i: &brume::scene::SceneInfo, s: &RenderSettings) -> Vec
                 (None, brume::scene::EmissiveUnits::Blender) => {
                     "asset.generator is Blender's exporter: emission strength is radiometric, W·m⁻²·sr⁻¹ × 683 = nits".to_string()
                 }
-                (None, brume::scene::EmissiveUnits::Nits) => "glTF default (nits)".to_string(),
+                (None, brume::scene::EmissiveUnits::Nits) => "the glTF reading".to_string(),
             };
             format!("{}: {} ({why})", path.display(), used.name())
         })
