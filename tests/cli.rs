@@ -260,3 +260,36 @@ fn fog_flag_fills_the_scene_and_is_lit() {
     ]);
     assert_eq!(bad.status.code(), Some(1), "a bad --fog spec is an error");
 }
+
+#[test]
+fn info_reports_features_and_emissive_units() {
+    let blender = repo("tests/fixtures/good/blender_emitter.gltf");
+    let out = brume(&["info", &blender]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("features of"), "features line:\n{stdout}");
+    assert!(stdout.contains("emitter.gltf: blender (asset.generator"), "auto units:\n{stdout}");
+    let out = brume(&["info", &blender, "--emissive-units", "nits"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("emitter.gltf: nits (set by"), "override:\n{stdout}");
+    let fid = brume(&["info", &repo("tests/fixtures/good/fidelity.gltf")]);
+    let stdout = String::from_utf8_lossy(&fid.stdout);
+    for want in [
+        "texture transforms ×2",
+        "primitives with vertex colours ×3",
+        "texture slots on TEXCOORD_1 ×2",
+    ] {
+        assert!(stdout.contains(want), "lacks {want:?}:\n{stdout}");
+    }
+    // Bad values are one-line errors with a non-zero exit.
+    for args in [
+        vec!["render", blender.as_str(), "--emissive-units", "lux", "-q"],
+        vec!["render", blender.as_str(), "--background", "1,2", "-q"],
+        vec!["render", blender.as_str(), "--background=-1", "-q"],
+    ] {
+        let out = brume(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?} must fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--emissive-units") || err.contains("--background"), "{err}");
+    }
+}

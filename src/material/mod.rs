@@ -77,6 +77,9 @@ pub struct ShadingPoint {
 impl MaterialTable {
     /// Wrap a material and texture table. Texture references out of range are dropped
     /// (the loaders never produce them; this keeps shading panic-free regardless).
+    /// `units` applies to every material's `emissive`; the Build stage has already turned
+    /// each file's own units ([`Material::emissive_units`](crate::scene::Material)) into
+    /// nits and passes [`EmissiveUnits::Nits`].
     pub fn new(mut materials: Vec<Material>, textures: Vec<Texture>, units: EmissiveUnits) -> Self {
         if materials.is_empty() {
             materials.push(Material::default());

@@ -173,7 +173,8 @@ mod tests {
 
     #[test]
     fn mirrored_uv_flips_handedness() {
-        // v = 1 − z: +v now points along −z, so the bitangent sign must flip.
+        // v = 1 − z: +v now points along −z, so the bitangent sign must flip. With n = +y
+        // and t = +x, cross(n, t) = −z: w = −1 for v = z (the test above), +1 here.
         let mut m = quad();
         for uv in &mut m.uvs {
             uv.y = 1.0 - uv.y;
@@ -181,7 +182,9 @@ mod tests {
         assert!(generate_tangents(&mut m, 0), "generated");
         for (i, t) in m.tangents.iter().enumerate() {
             assert!((t.truncate() - Vec3::X).length() < EPS, "vertex {i}: tangent {t:?}");
-            assert_eq!(t.w, -1.0, "vertex {i}: mirrored v gives w = −1");
+            assert_eq!(t.w, 1.0, "vertex {i}: mirrored v gives w = +1");
+            let bitangent = m.normals[i].cross(t.truncate()) * t.w;
+            assert!((bitangent + Vec3::Z).length() < EPS, "vertex {i}: bitangent along +v = −z");
         }
     }
 

@@ -89,7 +89,7 @@ impl TextureRef {
 pub struct UvTransform {
     /// Row 0: u' = m[0]·u + m[1]·v + m[2].
     pub row_u: [f32; 3],
-    /// Row 1: v' = m[0]·u + m[1]·v + m[2].
+    /// Row 1: v' = m[0]·u + m[1]·v + m[2] (with this row's m).
     pub row_v: [f32; 3],
 }
 
@@ -705,7 +705,7 @@ pub struct FileFeatures {
     pub vertex_color_primitives: usize,
     /// Primitives whose tangents were generated (MikkTSpace).
     pub generated_tangents: usize,
-    /// Mesh placements (instances) and distinct meshes.
+    /// Mesh placements (one per node × primitive × GPU instance).
     pub placements: usize,
     /// Nodes using EXT_mesh_gpu_instancing.
     pub gpu_instanced_nodes: usize,
@@ -713,7 +713,7 @@ pub struct FileFeatures {
     pub cameras: usize,
     /// Punctual lights.
     pub lights: usize,
-    /// Materials that are alpha-blended, alpha-masked, double-sided, unlit, emissive.
+    /// Alpha-blended materials.
     pub blend_materials: usize,
     /// Alpha-masked materials.
     pub mask_materials: usize,
