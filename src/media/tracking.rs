@@ -15,7 +15,9 @@ use crate::sampling::Pcg32;
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
 /// Most media a scene may hold (fixed-size per-path state; more is an error at Build).
-pub const MAX_MEDIA: usize = 8;
+/// 16 covers the Khronos AttenuationTest (16 glass interiors, one KHR_materials_volume
+/// medium each); every ray visits every medium, so the cost grows with the count.
+pub const MAX_MEDIA: usize = 16;
 
 /// Hard cap on tentative collisions per tracked segment (dense-medium hazard, references
 /// §7 item 4). Reaching it ends the walk as if absorbed and is counted by the caller.
