@@ -105,6 +105,7 @@ fn emitter_at(z: f32, side: f32) -> LoadedScene {
         tangents: vec![],
         indices: vec![0, 1, 2, 0, 2, 3],
         material: 0,
+        ..Default::default()
     };
     let mut m = lambert([0.0; 3]);
     m.emissive = [1.0; 3];

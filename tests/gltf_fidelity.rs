@@ -167,9 +167,7 @@ fn vertex_colours_multiply_the_base_colour() {
     let g = SceneGeometry::build(&placements);
     let t = table(&s);
     let m = material_index(&s, "uv1");
-    let tri = (0..g.triangle_count() as u32)
-        .find(|&i| g.triangles[i as usize].material == m)
-        .expect("tri");
+    let tri = (0..g.triangle_count() as u32).find(|&i| g.prim_material(i) == m).expect("tri");
     let sg = g.surface_at(tri, [1.0 / 3.0; 3]);
     assert_close(sg.color, fc, 1e-6, "interpolated constant colour");
     let mut plain = sg;
@@ -178,9 +176,7 @@ fn vertex_colours_multiply_the_base_colour() {
     assert_close(t.base_color_at(&sg), want, 1e-6, "colour × texture");
     // Untextured geometry without COLOR_0 is white.
     let mirror = material_index(&s, "mirror");
-    let tri = (0..g.triangle_count() as u32)
-        .find(|&i| g.triangles[i as usize].material == mirror)
-        .unwrap();
+    let tri = (0..g.triangle_count() as u32).find(|&i| g.prim_material(i) == mirror).unwrap();
     assert_eq!(g.surface_at(tri, [1.0 / 3.0; 3]).color, Vec4::ONE, "no COLOR_0 → white");
 }
 
