@@ -58,13 +58,14 @@ pub struct RenderArgs {
     #[arg(long = "fog")]
     pub fog: Vec<String>,
     /// Sky model: preetham, perez (perez:E,D or perez:direct_normal=W,diffuse_horizontal=W),
-    /// hosek-wilkie, uniform:R,G,B, none. Overrides the scene's sky.
+    /// hosek-wilkie, physical, uniform:R,G,B, none. Overrides the scene's sky.
     #[arg(long)]
     pub sky: Option<String>,
-    /// Sky turbidity (Preetham [1.7, 10], Hošek–Wilkie [1, 10]; needs --sky).
+    /// Sky turbidity (Preetham [1.7, 10], Hošek–Wilkie [1, 10], physical: aerosols; needs
+    /// --sky).
     #[arg(long)]
     pub turbidity: Option<f32>,
-    /// Ground albedo of the Hošek–Wilkie sky, [0, 1] (needs --sky).
+    /// Ground albedo of the Hošek–Wilkie or physical sky, [0, 1] (needs --sky).
     #[arg(long, alias = "ground-albedo")]
     pub albedo: Option<f32>,
     /// Sun elevation above the horizon, degrees.
@@ -491,19 +492,20 @@ pub fn stats(a: StatsArgs) -> Result<(), brume::Error> {
 /// Arguments of `brume sky`.
 #[derive(Args, Debug)]
 pub struct SkyArgs {
-    /// Sky model: preetham, perez, hosek-wilkie.
+    /// Sky model: preetham, perez, hosek-wilkie, physical.
     #[arg(long, default_value = "hosek-wilkie")]
     pub model: String,
-    /// Turbidity (Preetham [1.7, 10], Hošek–Wilkie [1, 10]).
-    #[arg(long, default_value_t = 3.0)]
-    pub turbidity: f32,
+    /// Turbidity (Preetham [1.7, 10], Hošek–Wilkie [1, 10]; default 3). Physical: sets the
+    /// aerosols (default: Bruneton's Earth).
+    #[arg(long)]
+    pub turbidity: Option<f32>,
     /// Sun elevation above the horizon, degrees.
     #[arg(long = "sun-elevation", default_value_t = 20.0, allow_hyphen_values = true)]
     pub sun_elevation: f32,
     /// Sun azimuth, degrees from +X toward +Z.
     #[arg(long = "sun-azimuth", default_value_t = 0.0, allow_hyphen_values = true)]
     pub sun_azimuth: f32,
-    /// Ground albedo (Hošek–Wilkie), [0, 1].
+    /// Ground albedo (Hošek–Wilkie, physical), [0, 1].
     #[arg(long, default_value_t = 0.3)]
     pub albedo: f32,
     /// Perez sky clearness ε (with --brightness); default: a clear sky.
@@ -536,19 +538,16 @@ pub fn sky(a: SkyArgs) -> Result<(), brume::Error> {
             epsilon: a.clearness.unwrap_or(6.2),
             delta: a.brightness.unwrap_or(0.12),
         }),
-        "physical" => {
-            return Err(bad(
-                "--model physical: the physical atmosphere is not implemented yet".into()
-            ));
-        }
+        "physical" => SkyModelKind::Physical { turbidity: a.turbidity },
         other => {
             return Err(bad(format!(
-                "--model: unknown sky model '{other}' (preetham, perez, hosek-wilkie)"
+                "--model: unknown sky model '{other}' (preetham, perez, hosek-wilkie, physical)"
             )));
         }
     };
-    if !(a.turbidity > 0.0 && a.turbidity.is_finite()) {
-        return Err(bad(format!("--turbidity must be > 0, got {}", a.turbidity)));
+    let turbidity = a.turbidity.unwrap_or(3.0);
+    if !(turbidity > 0.0 && turbidity.is_finite()) {
+        return Err(bad(format!("--turbidity must be > 0, got {turbidity}")));
     }
     if !(0.0..=1.0).contains(&a.albedo) {
         return Err(bad(format!("--albedo must be in [0, 1], got {}", a.albedo)));
@@ -564,7 +563,7 @@ pub fn sky(a: SkyArgs) -> Result<(), brume::Error> {
     }
     let params = SkyParams {
         model,
-        turbidity: a.turbidity,
+        turbidity,
         ground_albedo: a.albedo,
         sun_elevation_deg: a.sun_elevation,
         sun_azimuth_deg: a.sun_azimuth,

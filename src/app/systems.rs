@@ -170,6 +170,9 @@ pub fn build_sky(
         }
         SkyModelDesc::Preetham => SkyModelKind::Preetham,
         SkyModelDesc::HosekWilkie => SkyModelKind::HosekWilkie,
+        SkyModelDesc::Physical => {
+            SkyModelKind::Physical { turbidity: sky.as_ref().and_then(|s| s.turbidity) }
+        }
         SkyModelDesc::PerezClearness { epsilon, delta } => {
             SkyModelKind::Perez(PerezInput::ClearnessBrightness { epsilon, delta })
         }

@@ -13,11 +13,12 @@
 //! Sky rules:
 //! - `model` is required: `preetham`, `perez`, `hosek-wilkie` (also `hosek`,
 //!   `hosek_wilkie`; names are case-insensitive, so Blender's `HOSEK_WILKIE` works),
-//!   `uniform`, `none`;
-//! - `turbidity` (Preetham, Hošek–Wilkie only): finite and > 0. Values outside the models'
+//!   `uniform`, `none`, `physical`;
+//! - `turbidity` (Preetham, Hošek–Wilkie, physical): finite and > 0 (physical: absent =
+//!   Bruneton's aerosols, given = Preetham's turbidity → aerosol mapping). Values outside the models'
 //!   fitted ranges ([`PREETHAM_TURBIDITY_RANGE`], [`HOSEK_WILKIE_TURBIDITY_RANGE`]) are
 //!   accepted; the renderer clamps them and warns. Absent = [`DEFAULT_TURBIDITY`];
-//! - `ground_albedo` (Hošek–Wilkie only): [0, 1]; absent = [`DEFAULT_GROUND_ALBEDO`];
+//! - `ground_albedo` (Hošek–Wilkie, physical): [0, 1]; absent = [`DEFAULT_GROUND_ALBEDO`];
 //! - Perez: exactly one pair, `clearness` ε ≥ 1 with `brightness` Δ ≥ 0, or
 //!   `direct_normal` with `diffuse_horizontal` (W/m², ≥ 0);
 //! - uniform: `color`, linear RGB in film units, each component finite and ≥ 0 (required);
@@ -72,16 +73,19 @@ pub enum SkyModelKind {
     Uniform,
     /// No sky.
     None,
+    /// The physical atmosphere (spherical planet, Rayleigh + Mie + ozone).
+    Physical,
 }
 
 impl SkyModelKind {
     /// Every model, in documentation order.
-    pub const ALL: [SkyModelKind; 5] = [
+    pub const ALL: [SkyModelKind; 6] = [
         SkyModelKind::Preetham,
         SkyModelKind::Perez,
         SkyModelKind::HosekWilkie,
         SkyModelKind::Uniform,
         SkyModelKind::None,
+        SkyModelKind::Physical,
     ];
 
     /// The canonical lowercase name.
@@ -92,6 +96,7 @@ impl SkyModelKind {
             SkyModelKind::HosekWilkie => "hosek-wilkie",
             SkyModelKind::Uniform => "uniform",
             SkyModelKind::None => "none",
+            SkyModelKind::Physical => "physical",
         }
     }
 
@@ -116,13 +121,14 @@ impl SkyModelKind {
             SkyModelDesc::HosekWilkie => SkyModelKind::HosekWilkie,
             SkyModelDesc::Uniform(_) => SkyModelKind::Uniform,
             SkyModelDesc::None => SkyModelKind::None,
+            SkyModelDesc::Physical => SkyModelKind::Physical,
         }
     }
 }
 
-/// "preetham, perez, hosek-wilkie (or hosek), uniform, none".
+/// "preetham, perez, hosek-wilkie (or hosek), uniform, none, physical".
 fn model_names() -> String {
-    "preetham, perez, hosek-wilkie (or hosek), uniform, none".into()
+    "preetham, perez, hosek-wilkie (or hosek), uniform, none, physical".into()
 }
 
 /// A sky/sun error: the key (as spelt in the syntax at hand, without prefix) and what is
@@ -334,7 +340,10 @@ impl SkyParams {
                 Ok(())
             }
         };
-        let turbid = matches!(model, SkyModelKind::Preetham | SkyModelKind::HosekWilkie);
+        let turbid = matches!(
+            model,
+            SkyModelKind::Preetham | SkyModelKind::HosekWilkie | SkyModelKind::Physical
+        );
         if turbid {
             if let Some(t) = self.turbidity
                 && !(t.is_finite() && t > 0.0)
@@ -347,7 +356,7 @@ impl SkyParams {
         } else {
             unused(k.turbidity, self.turbidity.is_some())?;
         }
-        if model == SkyModelKind::HosekWilkie {
+        if matches!(model, SkyModelKind::HosekWilkie | SkyModelKind::Physical) {
             if let Some(a) = self.ground_albedo
                 && !(0.0..=1.0).contains(&a)
             {
@@ -374,6 +383,7 @@ impl SkyParams {
             SkyModelKind::Preetham => SkyModelDesc::Preetham,
             SkyModelKind::HosekWilkie => SkyModelDesc::HosekWilkie,
             SkyModelKind::None => SkyModelDesc::None,
+            SkyModelKind::Physical => SkyModelDesc::Physical,
             SkyModelKind::Uniform => {
                 let c = self.color.ok_or_else(|| {
                     SkyError::new(

@@ -482,6 +482,9 @@ pub enum SkyModelDesc {
     Uniform([f32; 3]),
     /// No sky.
     None,
+    /// The physical atmosphere (spherical planet, Rayleigh + Mie + ozone; `turbidity`, when
+    /// given, sets its aerosols, `ground_albedo` its ground).
+    Physical,
 }
 
 /// The sky of a scene.
@@ -489,9 +492,10 @@ pub enum SkyModelDesc {
 pub struct SkyDesc {
     /// Model.
     pub model: SkyModelDesc,
-    /// Turbidity (Preetham valid [1.7, 10]; Hošek–Wilkie [1, 10]); `None` = model default 3.
+    /// Turbidity (Preetham valid [1.7, 10]; Hošek–Wilkie [1, 10]); `None` = model default 3
+    /// (physical: `None` = Bruneton's aerosols).
     pub turbidity: Option<f32>,
-    /// Ground albedo for Hošek–Wilkie, [0, 1]; `None` = 0.3.
+    /// Ground albedo for Hošek–Wilkie and physical, [0, 1]; `None` = 0.3.
     pub ground_albedo: Option<f32>,
 }
 

@@ -203,7 +203,7 @@ impl HosekWilkieSky {
 /// Evaluate per-band values `v` at `lambda_nm` with the Hošek band interpolation (zero
 /// outside [320, 720] nm).
 #[inline]
-pub(crate) fn eval_bands(v: &[f32; HOSEK_BANDS], lambda_nm: f32) -> f32 {
+pub(crate) fn eval_bands(v: &[f32], lambda_nm: f32) -> f32 {
     match band_lerp(lambda_nm) {
         Some((b0, b1, t)) => v[b0] * (1.0 - t) + v[b1] * t,
         None => 0.0,

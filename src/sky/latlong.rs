@@ -37,6 +37,8 @@ fn sun_xyz(sun: &Sun, mu: f32, preetham_xyz: Vec3, band_xyz: &[Vec3; HOSEK_BANDS
         SunSpectrum::HosekWilkie(s) => {
             (0..HOSEK_BANDS).map(|b| band_xyz[b] * (s.centre[b] * s.limb_darkening(b, mu))).sum()
         }
+        // 1 nm sums per sub-sample: only the few pixels under the disc get here.
+        SunSpectrum::Physical(s) => cie::integrate_xyz_1nm(|l| s.eval(l, mu)),
     }
 }
 
@@ -63,7 +65,7 @@ pub fn render_latlong(model: &SkyModel, sun: Option<&Sun>, width: u32) -> Vec<Ve
         // Basis XYZ for the sun spectra.
         let preetham_xyz = match sun.spectrum() {
             SunSpectrum::Preetham { spectrum, .. } => cie::integrate_xyz_1nm(|l| spectrum.eval(l)),
-            SunSpectrum::HosekWilkie(_) => Vec3::ZERO,
+            SunSpectrum::HosekWilkie(_) | SunSpectrum::Physical(_) => Vec3::ZERO,
         };
         let band_xyz_all = SpectralBasis::HosekBands.channel_xyz();
         let band_xyz: [Vec3; HOSEK_BANDS] = std::array::from_fn(|b| band_xyz_all[b]);

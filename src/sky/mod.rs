@@ -1,5 +1,5 @@
-//! Analytic daylight sky and sun: Preetham 1999, Perez 1993 and Hošek–Wilkie 2012/2013 sky
-//! models, the solar disc as a sampled light, the sun position, a tabulated (importance
+//! Daylight sky and sun: Preetham 1999, Perez 1993 and Hošek–Wilkie 2012/2013 sky
+//! models, a physical atmosphere, the solar disc as a sampled light, the sun position, a tabulated (importance
 //! sampled) sky, and a lat-long renderer.
 //!
 //! What lives where:
@@ -16,6 +16,8 @@
 //! - [`table`]: [`SkyTable`], the sky tabulated in a lat-long grid with bilinear lookup and
 //!   luminance × sin θ importance sampling;
 //! - [`latlong`]: [`render_latlong`], a deterministic lat-long image for `brume sky`;
+//! - [`atmosphere`]: the physical atmosphere (spherical planet, Rayleigh + Mie + ozone):
+//!   Hillaire 2020 tables ([`PhysicalSky`]) and the brute-force path-traced reference;
 //! - `data` / `json`: the embedded data files of `assets/sky/` (parsed once).
 //!
 //! Conventions: +Y up; elevation e, azimuth a ↦ `(cos e cos a, sin e, cos e sin a)` (a from
@@ -24,6 +26,7 @@
 //! Radiance is W·m⁻²·sr⁻¹·nm⁻¹, always finite and ≥ 0; luminance in cd/m² uses 683 lm/W and
 //! `L_v = 683 ∫ L ȳ dλ`.
 
+pub mod atmosphere;
 mod data;
 pub mod hosek;
 mod json;
@@ -34,6 +37,7 @@ pub mod preetham;
 pub mod sun;
 pub mod table;
 
+pub use atmosphere::{Atmosphere, PhysicalSky, PhysicalSunSpectrum};
 pub use hosek::{HosekSunSpectrum, HosekWilkieSky};
 pub use latlong::render_latlong;
 pub use model::{SkyModel, SkyModelKind, SkyParams, SpectralBasis, twilight_factor};
@@ -51,7 +55,11 @@ use glam::Vec3;
 /// true for a correctly built binary; checked by unit tests). With false, the affected models
 /// return zero radiance.
 pub fn embedded_data_ok() -> bool {
-    data::HOSEK.valid && data::PREETHAM.valid && data::PEREZ.valid && data::DAYLIGHT_BASIS.1
+    data::HOSEK.valid
+        && data::PREETHAM.valid
+        && data::PEREZ.valid
+        && data::DAYLIGHT_BASIS.1
+        && atmosphere::atmosphere_data_ok()
 }
 
 /// Angle between two unit vectors in radians, `2·asin(|a − b|/2)` (accurate for tiny and

@@ -14,10 +14,16 @@
 //!   2° of depression, roughly the observed decline of zenith brightness during civil
 //!   twilight. This is a continuous, documented falloff, not a twilight model (no Earth
 //!   shadow, no colour change).
+//!   **Exception: the physical atmosphere** ([`SkyModel::Physical`]) needs no such rule: its
+//!   transmittance table puts the planet's shadow on the atmosphere, so a sun below the
+//!   horizon gives physically computed twilight (a sky that darkens and reddens, lit from
+//!   below the horizon through the upper layers) and, further down, night, without a factor.
 //! - Radiance is finite and ≥ 0 for every input (negative model values clamp to 0).
 
 use glam::Vec3;
 
+use super::atmosphere::sky::eval_atmosphere_bands;
+use super::atmosphere::{ATMOSPHERE_BANDS, Atmosphere, PhysicalSky};
 use super::data::HOSEK_BANDS;
 use super::hosek::{HosekSunSpectrum, HosekWilkieSky, eval_bands};
 use super::perez::{PerezInput, PerezSky};
@@ -45,8 +51,9 @@ pub fn twilight_factor(sun_elevation_rad: f32) -> f32 {
     }
 }
 
-/// Maximum number of spectral channels of any [`SpectralBasis`].
-pub const MAX_BASIS_CHANNELS: usize = HOSEK_BANDS;
+/// Maximum number of spectral channels of any [`SpectralBasis`] (the physical sky's 16
+/// bands; 64 B per direction, so the sky table's per-lookup interpolation stays cheap).
+pub const MAX_BASIS_CHANNELS: usize = ATMOSPHERE_BANDS;
 
 /// How a model's radiance depends on wavelength: `L(ω, λ) = max(0, Σ_c w_c(ω)·B_c(λ))`, so a
 /// direction is fully described by a few weights `w_c` (used by [`super::SkyTable`] and
@@ -61,6 +68,9 @@ pub enum SpectralBasis {
     /// 11 Hošek–Wilkie bands (320…720 nm) with hat functions (linear interpolation), zero
     /// outside [320, 720] nm; weights are the band radiances, W·m⁻²·sr⁻¹·nm⁻¹.
     HosekBands,
+    /// 16 physical-atmosphere bands (360…830 nm, 31.3 nm apart) with hat functions (linear
+    /// interpolation); weights are the band radiances, W·m⁻²·sr⁻¹·nm⁻¹.
+    AtmosphereBands,
 }
 
 impl SpectralBasis {
@@ -70,6 +80,7 @@ impl SpectralBasis {
             SpectralBasis::Daylight => 3,
             SpectralBasis::D65 => 1,
             SpectralBasis::HosekBands => HOSEK_BANDS,
+            SpectralBasis::AtmosphereBands => ATMOSPHERE_BANDS,
         }
     }
 
@@ -80,6 +91,7 @@ impl SpectralBasis {
             SpectralBasis::Daylight => eval_daylight([w[0], w[1], w[2]], lambda_nm),
             SpectralBasis::D65 => w[0] * d65(lambda_nm),
             SpectralBasis::HosekBands => eval_bands(w, lambda_nm),
+            SpectralBasis::AtmosphereBands => eval_atmosphere_bands(w, lambda_nm),
         };
         if v > 0.0 { v } else { 0.0 }
     }
@@ -100,6 +112,9 @@ impl SpectralBasis {
                 }
                 SpectralBasis::D65 => cie::integrate_xyz_1nm(d65),
                 SpectralBasis::HosekBands => cie::integrate_xyz_1nm(|l| eval_bands(&w, l)),
+                SpectralBasis::AtmosphereBands => {
+                    cie::integrate_xyz_1nm(|l| eval_atmosphere_bands(&w, l))
+                }
             }
         })
     }
@@ -118,6 +133,9 @@ pub enum SkyModel {
     Perez(PerezSky),
     /// Hošek & Wilkie 2012 spectral model.
     HosekWilkie(HosekWilkieSky),
+    /// The physical atmosphere (Rayleigh + Mie + ozone over a spherical planet), Hillaire
+    /// 2020 tables; see [`super::atmosphere`].
+    Physical(PhysicalSky),
 }
 
 impl SkyModel {
@@ -129,6 +147,7 @@ impl SkyModel {
             SkyModel::Preetham(s) => s.radiance(w, lambda),
             SkyModel::Perez(s) => s.radiance(w, lambda),
             SkyModel::HosekWilkie(s) => s.radiance(w, lambda),
+            SkyModel::Physical(s) => s.radiance(w, lambda),
         };
         r.map(|v| if v.is_finite() && v > 0.0 { v } else { 0.0 })
     }
@@ -139,6 +158,7 @@ impl SkyModel {
             SkyModel::Preetham(s) => s.sun_direction(),
             SkyModel::Perez(s) => s.sun_direction(),
             SkyModel::HosekWilkie(s) => s.sun_direction(),
+            SkyModel::Physical(s) => s.sun_direction(),
         }
     }
 
@@ -149,15 +169,17 @@ impl SkyModel {
             SkyModel::Preetham(s) => s.clamped,
             SkyModel::Perez(s) => s.clamped,
             SkyModel::HosekWilkie(s) => s.clamped,
+            SkyModel::Physical(s) => s.clamped,
         }
     }
 
-    /// Short model name for logs: "preetham", "perez" or "hosek-wilkie".
+    /// Short model name for logs: "preetham", "perez", "hosek-wilkie" or "physical".
     pub fn name(&self) -> &'static str {
         match self {
             SkyModel::Preetham(_) => "preetham",
             SkyModel::Perez(_) => "perez",
             SkyModel::HosekWilkie(_) => "hosek-wilkie",
+            SkyModel::Physical(_) => "physical",
         }
     }
 
@@ -167,6 +189,7 @@ impl SkyModel {
             SkyModel::Preetham(_) => SpectralBasis::Daylight,
             SkyModel::Perez(_) => SpectralBasis::D65,
             SkyModel::HosekWilkie(_) => SpectralBasis::HosekBands,
+            SkyModel::Physical(_) => SpectralBasis::AtmosphereBands,
         }
     }
 
@@ -177,7 +200,8 @@ impl SkyModel {
         match self {
             SkyModel::Preetham(s) => out[..3].copy_from_slice(&s.basis_weights(w)),
             SkyModel::Perez(s) => out[0] = s.d65_weight(w),
-            SkyModel::HosekWilkie(s) => out = s.band_radiance(w),
+            SkyModel::HosekWilkie(s) => out[..HOSEK_BANDS].copy_from_slice(&s.band_radiance(w)),
+            SkyModel::Physical(s) => out = s.band_radiance(w),
         }
         out.map(|v| if v.is_finite() { v } else { 0.0 })
     }
@@ -193,6 +217,13 @@ pub enum SkyModelKind {
     Perez(PerezInput),
     /// Hošek–Wilkie 2012/2013 (uses `turbidity` and `ground_albedo`).
     HosekWilkie,
+    /// The physical atmosphere (uses `ground_albedo`; ignores `turbidity`): Bruneton's Earth
+    /// ([`Atmosphere::earth`]) when `turbidity` here is `None`, else its aerosols from this
+    /// turbidity ([`Atmosphere::with_turbidity`]).
+    Physical {
+        /// Aerosol turbidity, [1, 10] (clamped); `None` = Bruneton's aerosols.
+        turbidity: Option<f32>,
+    },
 }
 
 /// Everything needed to build a sky and its sun.
@@ -265,6 +296,15 @@ impl SkyParams {
                     SkyModel::HosekWilkie(sky),
                     Sun::new(dir, diameter, SunSpectrum::HosekWilkie(spectrum)),
                 )
+            }
+            SkyModelKind::Physical { turbidity } => {
+                let mut atm = Atmosphere::earth().with_ground_albedo(self.ground_albedo);
+                if let Some(t) = turbidity {
+                    atm = atm.with_turbidity(t);
+                }
+                let sky = PhysicalSky::new(&atm, dir);
+                let spectrum = sky.sun_spectrum(diameter);
+                (SkyModel::Physical(sky), Sun::new(dir, diameter, SunSpectrum::Physical(spectrum)))
             }
             SkyModelKind::Perez(input) => {
                 let sky = PerezSky::new(input, dir, self.day_of_year);

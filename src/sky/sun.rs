@@ -14,6 +14,7 @@ use std::f32::consts::TAU;
 
 use glam::{Vec2, Vec3};
 
+use super::atmosphere::PhysicalSunSpectrum;
 use super::hosek::HosekSunSpectrum;
 use super::preetham::PreethamSunSpectrum;
 use crate::math::Frame;
@@ -43,15 +44,18 @@ pub enum SunSpectrum {
     },
     /// Hošek–Wilkie 2013 solar radiance with limb darkening (zero outside 320–720 nm).
     HosekWilkie(HosekSunSpectrum),
+    /// The physical atmosphere's sun: TOA irradiance × transmittance, with limb darkening.
+    Physical(PhysicalSunSpectrum),
 }
 
 impl SunSpectrum {
     /// Radiance at `lambda_nm` and disc position `mu` ∈ [0, 1] (1 = centre), ≥ 0.
     #[inline]
-    fn eval(&self, lambda_nm: f32, mu: f32) -> f32 {
+    pub fn eval(&self, lambda_nm: f32, mu: f32) -> f32 {
         match self {
             SunSpectrum::Preetham { spectrum, scale } => spectrum.eval(lambda_nm) * scale,
             SunSpectrum::HosekWilkie(s) => s.eval(lambda_nm, mu),
+            SunSpectrum::Physical(s) => s.eval(lambda_nm, mu),
         }
     }
 
@@ -61,6 +65,7 @@ impl SunSpectrum {
         match self {
             SunSpectrum::Preetham { spectrum, scale } => 0.5 * spectrum.eval(lambda_nm) * scale,
             SunSpectrum::HosekWilkie(s) => s.mu_moment(lambda_nm),
+            SunSpectrum::Physical(s) => s.mu_moment(lambda_nm),
         }
     }
 }

@@ -43,6 +43,7 @@
 use std::f32::consts::{PI, TAU};
 
 use glam::{Vec2, Vec3};
+use rayon::prelude::*;
 
 use super::model::{MAX_BASIS_CHANNELS, SkyModel, SpectralBasis};
 use crate::sampling::Distribution2D;
@@ -104,17 +105,19 @@ impl SkyTable {
         let channel_y = xyz.map(|c| c.y);
         let mut data = vec![0.0f32; w * h * channels];
         let mut lum = vec![0.0f32; w * h];
-        for j in 0..h {
-            for i in 0..w {
-                let p = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
-                let (dir, _) = uv_to_direction(p);
-                let wts = model.basis_weights(dir);
-                let cell = j * w + i;
-                data[cell * channels..(cell + 1) * channels].copy_from_slice(&wts[..channels]);
-                let y: f32 = (0..channels).map(|c| wts[c] * channel_y[c]).sum();
-                lum[cell] = if y.is_finite() && y > 0.0 { y } else { 0.0 };
-            }
-        }
+        // Rows in parallel (the physical sky ray-marches every cell); deterministic.
+        data.par_chunks_mut(w * channels).zip(lum.par_chunks_mut(w)).enumerate().for_each(
+            |(j, (drow, lrow))| {
+                for i in 0..w {
+                    let p = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+                    let (dir, _) = uv_to_direction(p);
+                    let wts = model.basis_weights(dir);
+                    drow[i * channels..(i + 1) * channels].copy_from_slice(&wts[..channels]);
+                    let y: f32 = (0..channels).map(|c| wts[c] * channel_y[c]).sum();
+                    lrow[i] = if y.is_finite() && y > 0.0 { y } else { 0.0 };
+                }
+            },
+        );
         let half = h / 2;
         let mut weights = vec![0.0f32; w * h];
         for j in 0..h {
