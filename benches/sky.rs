@@ -3,11 +3,14 @@
 //! sampling. The error each table size costs is measured in `tests/sky.rs`
 //! (`sky_table_reconstruction_error`) and tabulated in the README.
 //!
+//! The physical atmosphere: building its Hillaire tables (transmittance + multiple
+//! scattering, per atmosphere) and the 256×128 sky table (one ray march per cell, per sun).
+//!
 //! Run: `cargo bench --bench sky`.
 
 use std::sync::LazyLock;
 
-use brume::sky::{SkyModel, SkyModelKind, SkyParams, SkyTable};
+use brume::sky::{Atmosphere, PhysicalSky, SkyModel, SkyModelKind, SkyParams, SkyTable};
 use brume::spectral::SampledWavelengths;
 use divan::{Bencher, black_box, counter::ItemsCount};
 use glam::{Vec2, Vec3};
@@ -19,6 +22,7 @@ fn main() {
 fn model(kind: &str) -> SkyModel {
     let model = match kind {
         "preetham" => SkyModelKind::Preetham,
+        "physical" => SkyModelKind::Physical { turbidity: None },
         _ => SkyModelKind::HosekWilkie,
     };
     SkyParams {
@@ -63,7 +67,7 @@ fn analytic_radiance(b: Bencher, kind: &str) {
     });
 }
 
-#[divan::bench(args = ["hosek-wilkie", "preetham"])]
+#[divan::bench(args = ["hosek-wilkie", "preetham", "physical"])]
 fn table_radiance(b: Bencher, kind: &str) {
     let t = SkyTable::new(&model(kind), SkyTable::DEFAULT_WIDTH, SkyTable::DEFAULT_HEIGHT);
     let q = &*QUERIES;
@@ -96,4 +100,21 @@ fn table_sample(b: Bencher) {
         }
         acc
     });
+}
+
+/// The physical atmosphere's Hillaire tables (transmittance 256×64 + multiple scattering
+/// 32×32×16 bands), built once per atmosphere.
+#[divan::bench(sample_count = 5)]
+fn physical_luts_build(b: Bencher) {
+    let atm = Atmosphere::earth();
+    b.bench(|| PhysicalSky::new(black_box(&atm), Vec3::Y));
+}
+
+/// The sky table of the physical sky for a new sun (tables reused): one 64-step march at 16
+/// bands per cell above the horizon.
+#[divan::bench(args = [(128, 64), (256, 128)], sample_count = 5)]
+fn physical_sky_table_build(b: Bencher, size: (u32, u32)) {
+    let sky = PhysicalSky::new(&Atmosphere::earth(), Vec3::Y);
+    let m = SkyModel::Physical(sky.with_sun(Vec3::new(0.94, 0.34, 0.0)));
+    b.bench(|| SkyTable::new(black_box(&m), size.0, size.1));
 }
