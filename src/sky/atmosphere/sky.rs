@@ -135,7 +135,7 @@ impl PhysicalSky {
     }
 
     /// Radiance towards unit `w` at the exact wavelengths of `lambda` (not through the band
-    /// basis), W·m⁻²·sr⁻¹·nm⁻¹; 0 below the horizon. About 50 µs per call.
+    /// basis), W·m⁻²·sr⁻¹·nm⁻¹; 0 below the horizon. One full march per call (for tests).
     pub fn radiance(&self, w: Vec3, lambda: &SampledWavelengths) -> SampledSpectrum {
         let n = crate::spectral::N_WAVELENGTHS;
         let coef: [Coefficients; 4] =
