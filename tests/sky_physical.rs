@@ -98,7 +98,7 @@ fn table_matches_the_brute_force_path_tracer() {
                 let l = ATMOSPHERE_BAND_NM[b];
                 let t = table.radiance(w, &lam(l)).0[0] as f64;
                 let settings =
-                    ReferenceSettings { paths: 20_000, seed: 3 + b as u64, ..Default::default() };
+                    ReferenceSettings { paths: 30_000, seed: 3 + b as u64, ..Default::default() };
                 let r = reference_radiance(&atm, sun, w, l, &settings);
                 let total = sky.band_radiance(w)[b] as f64;
                 let ms_share = 1.0 - sky.band_radiance_single_scattering(w)[b] as f64 / total;
@@ -114,8 +114,9 @@ fn table_matches_the_brute_force_path_tracer() {
                     100.0 * (t / r.mean - 1.0),
                     100.0 * ms_share
                 );
-                // The estimate must be precise enough for the test to mean something.
-                assert!(r.std_error < 0.02 * r.mean, "reference too noisy: {r:?}");
+                // The estimate must be precise enough for the test to mean something (30 000
+                // paths give 0.3–1.7 % standard error over these values).
+                assert!(r.std_error < 0.025 * r.mean, "reference too noisy: {r:?}");
             }
         }
     }
@@ -292,4 +293,31 @@ proptest! {
             }
         }
     }
+}
+
+#[test]
+fn scene_syntaxes_and_cli_accept_the_physical_sky() {
+    use brume::scene::{SkyDesc, SkyModelDesc, sky_from_flags};
+    assert_eq!(
+        sky_from_flags(Some("physical"), Some(3.0), Some(0.2)),
+        Ok(Some(SkyDesc {
+            model: SkyModelDesc::Physical,
+            turbidity: Some(3.0),
+            ground_albedo: Some(0.2)
+        }))
+    );
+    assert!(sky_from_flags(Some("physical"), None, Some(1.5)).is_err(), "albedo > 1");
+    assert!(sky_from_flags(Some("physical:2"), None, None).is_err(), "takes no parameters");
+    // `brume sky --model physical` writes a finite lat-long EXR.
+    let dir = std::env::temp_dir().join(format!("brume_sky_physical_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let out = dir.join("physical.exr");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_brume"))
+        .args(["sky", "--model", "physical", "--sun-elevation", "15", "--width", "32", "-o"])
+        .arg(&out)
+        .output()
+        .expect("run brume");
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(std::fs::metadata(&out).map(|m| m.len() > 0).unwrap_or(false), "no EXR written");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -259,10 +259,15 @@ pub fn build_sky(
     let table = SkyTable::new(&model, w, h);
     let enabled = sun.as_ref().is_none_or(|s| s.enabled);
     let with_sun = enabled && sun_disc.is_visible();
+    let turbidity = match params.model {
+        SkyModelKind::Physical { turbidity: None } => "Bruneton's aerosols".to_string(),
+        SkyModelKind::Physical { turbidity: Some(t) } => t.to_string(),
+        _ => params.turbidity.to_string(),
+    };
     commands.insert_resource(SkyInfo(Some(format!(
         "{} sky (turbidity {}, ground albedo {}), table {}×{}, sun {}{}",
         model.name(),
-        params.turbidity,
+        turbidity,
         params.ground_albedo,
         table.width(),
         table.height(),
