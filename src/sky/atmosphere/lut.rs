@@ -67,7 +67,7 @@ impl TransmittanceLut {
                 let (i, j) = (k % TRANSMITTANCE_MU, k / TRANSMITTANCE_MU);
                 let xm = i as f64 / (TRANSMITTANCE_MU - 1) as f64;
                 let xr = j as f64 / (TRANSMITTANCE_R - 1) as f64;
-                let (r, mu) = lut.from_unit(xm, xr);
+                let (r, mu) = lut.unit_to_r_mu(xm, xr);
                 let p = DVec3::new(0.0, r, 0.0);
                 let d = DVec3::new((1.0 - mu * mu).max(0.0).sqrt(), mu, 0.0);
                 let t = atm.distance_to_top(p, d);
@@ -83,7 +83,7 @@ impl TransmittanceLut {
     }
 
     /// Node coordinates → (r, μ).
-    fn from_unit(&self, xm: f64, xr: f64) -> (f64, f64) {
+    fn unit_to_r_mu(&self, xm: f64, xr: f64) -> (f64, f64) {
         let h = self.h();
         let rho = h * xr;
         let r = (rho * rho + self.bottom * self.bottom).sqrt();
@@ -94,7 +94,7 @@ impl TransmittanceLut {
     }
 
     /// (r, μ) → node coordinates in [0, 1]².
-    fn to_unit(&self, r: f64, mu: f64) -> (f64, f64) {
+    fn r_mu_to_unit(&self, r: f64, mu: f64) -> (f64, f64) {
         let h = self.h();
         let r = r.clamp(self.bottom, self.top);
         let rho = (r * r - self.bottom * self.bottom).max(0.0).sqrt();
@@ -119,7 +119,7 @@ impl TransmittanceLut {
         if self.hits_ground(r, mu) {
             return None;
         }
-        let (xm, xr) = self.to_unit(r, mu);
+        let (xm, xr) = self.r_mu_to_unit(r, mu);
         let (fx, fy) = (xm * (TRANSMITTANCE_MU - 1) as f64, xr * (TRANSMITTANCE_R - 1) as f64);
         let (i0, j0) =
             ((fx as usize).min(TRANSMITTANCE_MU - 2), (fy as usize).min(TRANSMITTANCE_R - 2));

@@ -275,7 +275,7 @@ impl Atmosphere {
     pub fn column_densities(&self, p: DVec3, d: DVec3, t_end: f64, steps: usize) -> [f64; 3] {
         let n = steps.max(1);
         let dt = t_end / n as f64;
-        if !(dt > 0.0) {
+        if dt.is_nan() || dt <= 0.0 {
             return [0.0; 3];
         }
         let alt = |t: f64| (p + d * t).length() - self.bottom_radius_m;

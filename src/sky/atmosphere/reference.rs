@@ -132,7 +132,7 @@ impl Tracer<'_> {
         }
         let t_end = self.atm.distance_to_top(p, d);
         let maj = self.majorant(p, d, t_end);
-        if !(maj > 0.0) {
+        if maj.is_nan() || maj <= 0.0 {
             return 1.0;
         }
         let (mut t, mut tr) = (0.0, 1.0);
@@ -169,7 +169,7 @@ impl Tracer<'_> {
                 loop {
                     if forced {
                         let q = 1.0 - (-maj * (t_end - t)).exp();
-                        if !(q > 0.0) {
+                        if q.is_nan() || q <= 0.0 {
                             break;
                         }
                         beta *= q;
@@ -194,7 +194,7 @@ impl Tracer<'_> {
                 Some((y, dens)) => {
                     let (sr, sm, st) = self.coef.at(dens);
                     let ss = sr + sm;
-                    if !(ss > 0.0) {
+                    if ss.is_nan() || ss <= 0.0 {
                         break;
                     }
                     beta *= ss / st;
@@ -234,12 +234,12 @@ impl Tracer<'_> {
             }
             if event >= 2 {
                 let survive = beta.min(1.0);
-                if !(uniform(rng) < survive) {
+                if uniform(rng) >= survive || survive.is_nan() {
                     break;
                 }
                 beta /= survive;
             }
-            if !(beta > 0.0) {
+            if beta.is_nan() || beta <= 0.0 {
                 break;
             }
         }

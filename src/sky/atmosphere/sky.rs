@@ -171,7 +171,7 @@ impl PhysicalSky {
     ) -> [f64; N] {
         let mut out = [0.0f64; N];
         let Some(w) = w.try_normalize() else { return out };
-        if !(w.y >= 0.0) {
+        if w.y.is_nan() || w.y < 0.0 {
             return out;
         }
         let w = w.as_dvec3();
