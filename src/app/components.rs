@@ -14,13 +14,17 @@ use crate::lights::LightSet;
 use crate::material::MaterialTable;
 use crate::media::MediaSet;
 use crate::scene::{
-    CameraDesc, Light, LoadedScene, Material, MediumDesc, MeshData, SceneInfo, SkyDesc, SunDesc,
-    Texture,
+    CameraDesc, Light, LoadedScene, Material, MediumDesc, MeshData, SceneInfo, ShapeInstance,
+    SkyDesc, SunDesc, Texture,
 };
 
 /// A triangle mesh (local space, shared between instances).
 #[derive(Component, Clone, Debug)]
 pub struct Mesh(pub Arc<MeshData>);
+
+/// An analytic primitive (sphere, plane, disc, box) with its own transform and material.
+#[derive(Component, Clone, Debug)]
+pub struct Shape(pub ShapeInstance);
 
 /// Local → world transform of an entity.
 #[derive(Component, Clone, Copy, Debug)]
@@ -153,3 +157,15 @@ pub struct PipelineError(pub crate::Error);
 /// Notes for `brume info` and the CLI (default light added, camera chosen, ...).
 #[derive(Resource, Debug, Default, Clone)]
 pub struct BuildNotes(pub Vec<String>);
+
+/// A flag that stops the render between passes when set (the CLI's Ctrl-C handler sets
+/// it); the image rendered so far is still developed and written.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct StopSignal(pub Arc<std::sync::atomic::AtomicBool>);
+
+impl StopSignal {
+    /// True once the flag is set.
+    pub fn is_set(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}

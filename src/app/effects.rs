@@ -25,6 +25,10 @@ pub struct Effects {
     pub punctual_lights: usize,
     /// Emissive triangles sampled as area lights.
     pub emissive_triangles: usize,
+    /// Analytic shapes (spheres, planes, discs, boxes).
+    pub shapes: usize,
+    /// Emissive spheres sampled as lights.
+    pub emissive_spheres: usize,
     /// A uniform background.
     pub background: bool,
     /// Base-colour / normal / metallic-roughness / emissive textures.
@@ -43,6 +47,8 @@ pub struct Effects {
     pub media: Vec<MediumEffect>,
     /// Some medium coefficient depends on wavelength (spectral MIS matters).
     pub chromatic_media: bool,
+    /// Equiangular sampling towards point/spot lights is on (media analytic, lights present).
+    pub equiangular: bool,
     /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded).
     pub volume_budget: u32,
     /// The sky, described (None: no sky).
@@ -57,6 +63,12 @@ impl fmt::Display for Effects {
         }
         if self.punctual_lights > 0 {
             on.push(format!("punctual lights ({})", self.punctual_lights));
+        }
+        if self.shapes > 0 {
+            on.push(format!("analytic shapes ({})", self.shapes));
+        }
+        if self.emissive_spheres > 0 {
+            on.push(format!("emissive spheres ({})", self.emissive_spheres));
         }
         if self.emissive_triangles > 0 {
             on.push(format!("emissive triangles ({})", self.emissive_triangles));
@@ -88,6 +100,12 @@ impl fmt::Display for Effects {
         if !self.media.is_empty() {
             if self.chromatic_media {
                 on.push("chromatic media (hero-wavelength spectral MIS)".into());
+            }
+            if self.equiangular {
+                on.push(
+                    "equiangular sampling towards point/spot lights (MIS with distance sampling)"
+                        .into(),
+                );
             }
             match self.volume_budget {
                 u32::MAX => on.push("volume scattering: unbounded".into()),

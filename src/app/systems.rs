@@ -43,11 +43,16 @@ pub fn load_scene(world: &mut World) {
 
 /// Spawn the entities of a loaded scene.
 pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
-    let LoadedScene { meshes, materials, textures, lights, cameras, media, sky, sun, info } = scene;
+    let LoadedScene { meshes, shapes, materials, textures, lights, cameras, media, sky, sun, info } =
+        scene;
     world.insert_resource(SceneSky { sky, sun });
     world.insert_resource(SceneMedia(media));
     for m in meshes {
         world.spawn((Mesh(m.mesh), Transform(m.transform), Name::new(m.node_name)));
+    }
+    for sh in shapes {
+        let name = Name::new(sh.name.clone());
+        world.spawn((Shape(sh), name));
     }
     for l in lights {
         let name = Name::new(l.name.clone());
@@ -69,12 +74,14 @@ pub fn spawn_scene(world: &mut World, scene: LoadedScene) {
 pub fn build_geometry(
     mut commands: Commands,
     meshes: Query<(&Mesh, &Transform)>,
+    shapes: Query<&Shape>,
     materials: Option<ResMut<SceneMaterials>>,
     settings: Res<RenderSettings>,
 ) {
     let placements: Vec<Placement> =
         meshes.iter().map(|(m, t)| Placement { mesh: m.0.clone(), transform: t.0 }).collect();
-    commands.insert_resource(Geometry(SceneGeometry::build(&placements)));
+    let shapes: Vec<crate::scene::ShapeInstance> = shapes.iter().map(|s| s.0.clone()).collect();
+    commands.insert_resource(Geometry(SceneGeometry::build_scene(&placements, &shapes)));
     let (mats, texs) = match materials {
         Some(mut m) => (std::mem::take(&mut m.materials), std::mem::take(&mut m.textures)),
         None => (Vec::new(), Vec::new()),
@@ -84,20 +91,27 @@ pub fn build_geometry(
 
 /// Build: turn the scene's medium descriptions into trackable media.
 ///
-/// A medium bounded by a mesh that is also drawn as a surface (KHR_materials_volume glass)
-/// is skipped: surfaces are opaque until transmission is simulated, so no path can enter
-/// it, and tracking it would only cost time.
+/// A medium bounded by a mesh that is also drawn as an *opaque* surface is skipped: no path
+/// can enter it, and tracking it would only cost time. Transmissive boundaries
+/// (KHR_materials_volume glass) keep their interior medium.
 pub fn build_media_system(
     mut commands: Commands,
     media: Option<Res<SceneMedia>>,
     meshes: Query<&Mesh>,
+    materials: Option<Res<Materials>>,
     mut notes: ResMut<BuildNotes>,
     fit: Option<Res<FitMediaToScene>>,
     geometry: Res<Geometry>,
     camera: Res<ActiveCamera>,
 ) {
-    let drawn: std::collections::HashSet<*const crate::scene::MeshData> =
-        meshes.iter().map(|m| std::sync::Arc::as_ptr(&m.0)).collect();
+    let transmissive = |m: &crate::scene::MeshData| {
+        materials.as_ref().is_some_and(|t| t.0.get(m.material).transmission > 0.0)
+    };
+    let drawn: std::collections::HashSet<*const crate::scene::MeshData> = meshes
+        .iter()
+        .filter(|m| !transmissive(&m.0))
+        .map(|m| std::sync::Arc::as_ptr(&m.0))
+        .collect();
     let mut descs = media.map(|m| m.0.clone()).unwrap_or_default();
     if let Some(fit) = fit {
         let (lo, hi) = geometry.0.bounds;
@@ -125,9 +139,11 @@ pub fn build_media_system(
         }
     }
     descs.retain(|d| match &d.bounds {
-        crate::scene::BoundsDesc::Mesh { mesh, .. } if drawn.contains(&std::sync::Arc::as_ptr(mesh)) => {
+        crate::scene::BoundsDesc::Mesh { mesh, .. }
+            if drawn.contains(&std::sync::Arc::as_ptr(mesh)) =>
+        {
             notes.0.push(format!(
-                "medium '{}' skipped: its boundary is an opaque surface (transmission is not simulated yet)",
+                "medium '{}' skipped: its boundary is an opaque surface (no path can enter it)",
                 d.name
             ));
             false
@@ -358,8 +374,8 @@ fn needs_default_light(
     materials: &MaterialTable,
 ) -> bool {
     set.lights().iter().all(|l| match *l {
-        crate::lights::Light::Triangle { tri } => {
-            let m = materials.get(geometry.triangles[tri as usize].material);
+        crate::lights::Light::Triangle { tri } | crate::lights::Light::Sphere { prim: tri, .. } => {
+            let m = materials.get(geometry.prim_material(tri));
             m.emissive_texture.is_some()
         }
         _ => false,
@@ -381,8 +397,8 @@ pub fn finish_build(
 ) {
     let g = &geometry.0;
     let mut used = vec![false; materials.0.materials.len()];
-    for t in &g.triangles {
-        if let Some(u) = used.get_mut(t.material as usize) {
+    for i in 0..g.prim_count() as u32 {
+        if let Some(u) = used.get_mut(g.prim_material(i) as usize) {
             *u = true;
         }
     }
@@ -403,6 +419,8 @@ pub fn finish_build(
             })
             .count(),
         emissive_triangles: lights.0.emissive_triangle_count(),
+        shapes: g.shape_count(),
+        emissive_spheres: lights.0.emissive_sphere_count(),
         background: background.is_some_and(|b| b.0.max_element() > 0.0),
         textures: used_mats().any(|m| {
             m.base_color_texture.is_some()
@@ -427,6 +445,10 @@ pub fn finish_build(
             })
             .collect(),
         chromatic_media: media.0.is_chromatic(),
+        equiangular: settings.equiangular
+            && !media.0.is_empty()
+            && !media.0.has_grid()
+            && lights.0.has_positional(),
         volume_budget: settings.max_volume_events,
         sky: sky_info.and_then(|s| s.0.clone()),
     };
@@ -470,7 +492,9 @@ pub fn trace_pass(
     };
     let first = progress.samples_done;
     let film = &mut film.0;
-    let mut run = || render_pass(film, &view, &camera.0, &path, settings.seed, first, count);
+    let wavelengths = settings.wavelengths_per_path;
+    let mut run =
+        || render_pass(film, &view, &camera.0, &path, settings.seed, first, count, wavelengths);
     let stats = match pool {
         Some(p) => p.0.install(run),
         None => run(),
