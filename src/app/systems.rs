@@ -206,6 +206,9 @@ pub fn build_sky(
         }
         SkyModelDesc::Preetham => SkyModelKind::Preetham,
         SkyModelDesc::HosekWilkie => SkyModelKind::HosekWilkie,
+        SkyModelDesc::Physical => {
+            SkyModelKind::Physical { turbidity: sky.as_ref().and_then(|s| s.turbidity) }
+        }
         SkyModelDesc::PerezClearness { epsilon, delta } => {
             SkyModelKind::Perez(PerezInput::ClearnessBrightness { epsilon, delta })
         }
@@ -292,10 +295,15 @@ pub fn build_sky(
     let table = SkyTable::new(&model, w, h);
     let enabled = sun.as_ref().is_none_or(|s| s.enabled);
     let with_sun = enabled && sun_disc.is_visible();
+    let turbidity = match params.model {
+        SkyModelKind::Physical { turbidity: None } => "Bruneton's aerosols".to_string(),
+        SkyModelKind::Physical { turbidity: Some(t) } => t.to_string(),
+        _ => params.turbidity.to_string(),
+    };
     commands.insert_resource(SkyInfo(Some(format!(
         "{} sky (turbidity {}, ground albedo {}), table {}×{}, sun {}{}",
         model.name(),
-        params.turbidity,
+        turbidity,
         params.ground_albedo,
         table.width(),
         table.height(),

@@ -48,6 +48,7 @@
 use std::f32::consts::{PI, TAU};
 
 use glam::{Vec2, Vec3};
+use rayon::prelude::*;
 
 use super::model::{MAX_BASIS_CHANNELS, SkyModel, SpectralBasis};
 use crate::sampling::Distribution2D;
@@ -110,15 +111,15 @@ impl SkyTable {
         let basis = model.basis();
         let channels = basis.channels();
         let mut data = vec![0.0f32; w * h * channels];
-        for j in 0..h {
+        // Rows in parallel (the physical sky ray-marches every cell); deterministic.
+        data.par_chunks_mut(w * channels).enumerate().for_each(|(j, drow)| {
             for i in 0..w {
                 let p = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
                 let (dir, _) = uv_to_direction(p);
                 let wts = model.basis_weights(dir);
-                let cell = j * w + i;
-                data[cell * channels..(cell + 1) * channels].copy_from_slice(&wts[..channels]);
+                drow[i * channels..(i + 1) * channels].copy_from_slice(&wts[..channels]);
             }
-        }
+        });
         Self::build(basis, w, h, data, true, 0.0)
     }
 
