@@ -156,6 +156,10 @@ fn a_tenth_of_a_millimetre_scene_renders_like_its_scaled_copy() {
     for m in &mut big.scene.meshes {
         m.transform = s * m.transform;
     }
+    // The scene file's boxes are analytic shapes: they scale the same way.
+    for sh in &mut big.scene.shapes {
+        sh.transform = s * sh.transform;
+    }
     let cam = big.camera.as_mut().unwrap();
     cam.transform = Mat4::from_translation(cam.position() * 1e4)
         * Mat4::from_translation(-cam.position())

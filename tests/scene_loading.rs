@@ -292,10 +292,10 @@ fn good_scene_file_every_key() {
     assert_eq!(sf.assets.len(), 2, "assets");
     assert_eq!(sf.lights.len(), 4, "lights");
     assert_eq!(sf.objects.len(), 2, "objects");
-    // Geometry: triangle (1) + quad.obj (2) + floor quad (2) triangles; the box is an
-    // analytic shape.
-    assert_eq!(s.triangle_count(), 5, "triangles");
-    assert_eq!(s.shapes.len(), 1, "the box");
+    // Geometry: triangle (1) + quad.obj (2) + floor quad (2) triangles + the box (12): an
+    // emissive box is meshed so that next-event estimation samples it.
+    assert_eq!(s.triangle_count(), 17, "triangles");
+    assert_eq!(s.shapes.len(), 0, "the emissive box is a mesh");
     assert_eq!(s.cameras.len(), 1, "scene camera");
     assert_eq!(s.lights.len(), 4, "lights built");
     // Sun at elevation 30°, azimuth 45°: travels −(cos30 cos45, sin30, cos30 sin45).

@@ -514,13 +514,22 @@ fn needs_default_light(
     geometry: &SceneGeometry,
     materials: &MaterialTable,
 ) -> bool {
-    set.lights().iter().all(|l| match *l {
+    let lit_by_lights = !set.lights().iter().all(|l| match *l {
         crate::lights::Light::Triangle { tri } | crate::lights::Light::Sphere { prim: tri, .. } => {
             let m = materials.get(geometry.prim_material(tri));
             m.emissive_texture.is_some()
         }
         _ => false,
-    })
+    });
+    // Emissive analytic shapes other than spheres (boxes, discs, planes, height fields) are
+    // not light-sampled, but they light the scene through BSDF sampling all the same.
+    let lit_by_shapes = (0..geometry.prim_count() as u32).any(|i| {
+        matches!(geometry.prim(i), crate::accel::Prim::Shape(_)) && {
+            let id = geometry.prim_material(i);
+            materials.is_emissive(id) && materials.get(id).emissive_texture.is_none()
+        }
+    });
+    !lit_by_lights && !lit_by_shapes
 }
 
 /// Build: record the effects and allocate the film.

@@ -29,7 +29,7 @@ use super::load_asset;
 use super::medium::{
     LengthValue, MediumError, MediumKind, MediumParams, PhaseKind, SpectrumValue, TOML_KEYS,
 };
-use super::primitives::{quad_mesh, scale_uvs};
+use super::primitives::{box_mesh, quad_mesh, scale_uvs};
 use super::procedural::wood_texture;
 use super::sky_spec::{SKY_TOML_KEYS, SUN_TOML_KEYS, SkyError, SkyModelKind, SkyParams, SunParams};
 use super::types::*;
@@ -584,14 +584,25 @@ impl ObjectSection {
         placement(self.translation, self.rotation_deg, self.scale)
     }
 
+    /// True when the object's material emits (an emissive factor above 0).
+    fn emits(&self) -> bool {
+        self.material.as_ref().and_then(|m| m.emissive).is_some_and(|e| e.iter().any(|&v| v > 0.0))
+    }
+
     /// The object's mesh (material index 0), UVs already scaled by `uv_scale`; `None` for
-    /// the analytic kinds (see [`ObjectSection::shape`]).
+    /// the analytic kinds (see [`ObjectSection::shape`]). An *emissive* box is meshed: its
+    /// 12 triangles are light-sampled in next-event estimation (analytic boxes are not), so
+    /// a lamp panel lights the scene with little noise.
     pub fn mesh(&self) -> Option<MeshData> {
         let s = self.size.as_deref();
         let mut m = match self.kind {
             ObjectKind::Quad => quad_mesh(match s {
                 Some([x, z]) => Vec2::new(*x, *z),
                 _ => Vec2::ONE,
+            }),
+            ObjectKind::Box if self.emits() => box_mesh(match s {
+                Some([x, y, z]) => Vec3::new(*x, *y, *z),
+                _ => Vec3::ONE,
             }),
             _ => return None,
         };
@@ -603,6 +614,7 @@ impl ObjectSection {
     pub fn shape(&self) -> Option<ShapeKind> {
         let radius = self.radius.unwrap_or(1.0);
         Some(match self.kind {
+            ObjectKind::Box if self.emits() => return None,
             ObjectKind::Box => ShapeKind::Box {
                 size: match self.size.as_deref() {
                     Some([x, y, z]) => Vec3::new(*x, *y, *z),

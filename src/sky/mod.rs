@@ -40,8 +40,8 @@ pub mod preetham;
 pub mod sun;
 pub mod table;
 
-pub use envmap::{EnvMapError, EnvMapErrorKind, EnvMapStats, load_envmap};
 pub use atmosphere::{Atmosphere, PhysicalSky, PhysicalSunSpectrum};
+pub use envmap::{EnvMapError, EnvMapErrorKind, EnvMapStats, load_envmap};
 pub use hosek::{HosekSunSpectrum, HosekWilkieSky};
 pub use latlong::render_latlong;
 pub use model::{SkyModel, SkyModelKind, SkyParams, SpectralBasis, twilight_factor};
