@@ -339,10 +339,10 @@ fn good_scene_file_every_key() {
         .map(|m| &s.materials[m.mesh.material as usize]);
     assert_eq!(floor.map(|m| m.roughness), Some(0.6), "floor material");
     let boxm = s
-        .shapes
+        .meshes
         .iter()
-        .find(|sh| sh.name.starts_with("object[1]"))
-        .map(|sh| &s.materials[sh.material as usize]);
+        .find(|m| m.node_name == "object[1]")
+        .map(|m| &s.materials[m.mesh.material as usize]);
     assert_eq!(boxm.map(|m| m.emissive), Some([0.5; 3]), "box emissive");
 }
 

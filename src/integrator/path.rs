@@ -31,7 +31,7 @@ use crate::sampling::{Equiangular, Pcg32, Sampler};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
 /// Path depth from which Russian roulette may end paths.
-pub const RR_START_DEPTH: u32 = 2;
+pub const RR_START_DEPTH: u32 = 5;
 
 /// Most alpha pass-throughs followed along one path segment before giving up (keeps
 /// stacks of transparent quads from looping without bound).
