@@ -21,17 +21,23 @@ pub enum SweepKey {
     SkyTable,
     /// Sky model (as `--sky`: preetham, hosek-wilkie, perez:E,D, uniform:…, none).
     Sky,
+    /// How free-flight distances towards point and spot lights are sampled in fog:
+    /// `distance` (delta tracking alone) or `equiangular` (plus equiangular sampling,
+    /// MIS-combined; the default). Transmittance estimators have no choice: each medium
+    /// kind has one (closed form, or ratio tracking for grids).
+    MediaEstimator,
 }
 
 impl SweepKey {
     /// Every key, in the order the report lists them.
-    pub const ALL: [SweepKey; 6] = [
+    pub const ALL: [SweepKey; 7] = [
         SweepKey::Spp,
         SweepKey::MaxDepth,
         SweepKey::MaxVolumeEvents,
         SweepKey::Wavelengths,
         SweepKey::SkyTable,
         SweepKey::Sky,
+        SweepKey::MediaEstimator,
     ];
 
     /// The key as written on the command line and in the CSV.
@@ -43,6 +49,7 @@ impl SweepKey {
             SweepKey::Wavelengths => "wavelengths",
             SweepKey::SkyTable => "sky_table",
             SweepKey::Sky => "sky",
+            SweepKey::MediaEstimator => "media_estimator",
         }
     }
 
@@ -112,6 +119,18 @@ impl SweepKey {
                 }
                 scene.sky = sky;
             }
+            SweepKey::MediaEstimator => {
+                settings.equiangular = match value.trim() {
+                    "equiangular" => true,
+                    "distance" => false,
+                    _ => {
+                        return Err(format!(
+                            "{key}: `{value}` must be `distance` or `equiangular` (transmittance \
+                             has one estimator per medium kind)"
+                        ));
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -128,12 +147,8 @@ impl FromStr for SweepKey {
     fn from_str(s: &str) -> Result<Self, String> {
         let k = s.trim().to_ascii_lowercase().replace('-', "_");
         SweepKey::ALL.into_iter().find(|key| key.name() == k).ok_or_else(|| {
-            if k == "media_estimator" || k == "estimator" {
-                format!(
-                    "`{s}`: there is no media estimator to choose: each medium kind has one \
-                     (closed-form transmittance for homogeneous and height fog, ratio tracking \
-                     for grids; `brume info` lists them)"
-                )
+            if k == "estimator" {
+                format!("`{s}`: did you mean `media_estimator` (distance, equiangular)?")
             } else {
                 let names: Vec<_> = SweepKey::ALL.iter().map(|k| k.name()).collect();
                 format!("unknown sweep key `{s}` (expected one of {})", names.join(", "))
@@ -194,6 +209,10 @@ mod tests {
         assert_eq!(st.wavelengths_per_path, 1, "one wavelength");
         SweepKey::Sky.apply("preetham", &mut st, &mut sc).unwrap();
         assert!(sc.sky.as_ref().is_some_and(|s| s.model == SkyModelDesc::Preetham), "sky set");
+        SweepKey::MediaEstimator.apply("distance", &mut st, &mut sc).unwrap();
+        assert!(!st.equiangular, "distance sampling alone");
+        SweepKey::MediaEstimator.apply("equiangular", &mut st, &mut sc).unwrap();
+        assert!(st.equiangular, "equiangular + distance");
         let s: Sweep = "sky=preetham;perez:4,0.2".parse().unwrap();
         assert_eq!(s.values, ["preetham", "perez:4,0.2"], "sky values split on ;");
     }
@@ -209,7 +228,7 @@ mod tests {
             ("wavelengths=3", "1 or 4"),
             ("sky_table=3x1", "WxH"),
             ("sky=fancy", "sky"),
-            ("media_estimator=ratio", "no media estimator"),
+            ("media_estimator=ratio", "`distance` or `equiangular`"),
         ] {
             let e = bad.parse::<Sweep>().expect_err(bad);
             assert!(e.contains(needle), "`{bad}` → `{e}` should mention `{needle}`");
