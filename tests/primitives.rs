@@ -115,7 +115,8 @@ proptest! {
 
     /// The f32 test through the BVH agrees with an f64 reference on hit/miss, and on t to
     /// 1e-4 relative (f32 rounding of a few operations on values of ~10 m: ~1e-6; 1e-4 leaves
-    /// room for cancellation near tangents that the grazing flag does not exclude).
+    /// room for cancellation near tangents that the grazing flag does not exclude) plus the
+    /// rounding amplified by t's condition number near grazing incidence (see below).
     #[test]
     fn shape_hits_match_f64_reference(
         kind in kind_strategy(),
@@ -132,10 +133,19 @@ proptest! {
         let got = g.intersect(&Ray::new(o, d));
         if !grazing {
             match (got, want) {
-                (Some(h), Some(w)) => prop_assert!(
-                    ((h.t as f64 - w) / w.max(1e-3)).abs() < 1e-4,
-                    "{kind:?}: t {} vs reference {w}", h.t
-                ),
+                (Some(h), Some(w)) => {
+                    // t = −(o·n − h)/(d·n) loses ~ε(|o| + t)/|d·n| absolutely to the rounding
+                    // of the origin and the transform: its condition number grows as the ray
+                    // turns parallel to the surface (a plane hit 1 km away at a few degrees).
+                    // 16 ulps of that, on top of the 1e-4, covers the transform chain.
+                    let cos = g.surface(&h).ng.dot(d).abs().max(1e-6) as f64;
+                    let cond = (o.length() as f64 + w) / (w.max(1e-3) * cos);
+                    let tol = 1e-4 + 16.0 * f32::EPSILON as f64 * cond;
+                    prop_assert!(
+                        ((h.t as f64 - w) / w.max(1e-3)).abs() < tol,
+                        "{kind:?}: t {} vs reference {w} (tolerance {tol})", h.t
+                    )
+                }
                 (None, None) => {}
                 (g, w) => prop_assert!(false, "{kind:?} o {o} d {d}: got {g:?}, reference {w:?}"),
             }
