@@ -193,7 +193,8 @@ fn sample_direct<const MEDIA: bool>(
         let (t0, t1) = eq.seg.hull();
         let pdf_e = Equiangular::new(eq.seg.o, eq.seg.d, q, t0, t1).map_or(0.0, |e| e.pdf(eq.t));
         if pdf_e > 0.0 {
-            let p_d = distance_density(pm, eq.seg, eq.r_u_pre, eq.t, eq.sigma_s);
+            let tr = eq.seg.transmittance(pm, eq.t);
+            let p_d = distance_density(eq.r_u_pre, tr, eq.sigma_s);
             weight = p_d / (p_d + pdf_e);
         }
     }
@@ -217,19 +218,14 @@ struct EquiangularMis<'s> {
 /// Marginal density (m⁻¹) with which delta tracking scatters in the medium of scattering
 /// coefficient `sigma_s` at `t`: `T(0, t)·σ_s(t)` (null collisions integrated out), averaged
 /// over the hero-wavelength choices the way the path's `r_u` weights them.
+/// `tr` is `T(0, t)` per wavelength.
 #[inline]
-fn distance_density(
-    pm: &PathMedia<'_>,
-    seg: &RaySegment,
-    r_u: SampledSpectrum,
-    t: f32,
-    sigma_s: SampledSpectrum,
-) -> f32 {
+fn distance_density(r_u: SampledSpectrum, tr: SampledSpectrum, sigma_s: SampledSpectrum) -> f32 {
     let avg = r_u.average();
     if !(avg > 0.0) {
         return 0.0;
     }
-    (r_u * seg.transmittance(pm, t) * sigma_s).average() / avg
+    (r_u * tr * sigma_s).average() / avg
 }
 
 /// Equiangular sampling towards a point or spot light along one segment through analytic
@@ -300,7 +296,7 @@ fn equiangular_direct(
     let wo = -seg.d;
     let mut scattered = SampledSpectrum::ZERO;
     for &(sigma_s, phase) in mp.scatterers() {
-        let p_d = (r_u * tr_cam * sigma_s).average() / avg;
+        let p_d = distance_density(r_u, tr_cam, sigma_s);
         scattered += sigma_s * (phase.eval(wo, ls.wi) * pdf_t / (pdf_t + p_d));
     }
     beta * tr_cam * scattered * tr_light * ls.li / (pmf * pdf_t * avg)

@@ -278,6 +278,12 @@ impl MaterialTable {
             metallic *= t.z;
         }
         let base_spec = RgbAlbedoSpectrum::new(rgb).sample(lambda);
+        // Upsampled at Build; sampled only by the branches with a specular lobe.
+        let specular_color = || {
+            self.prepared[(sg.material as usize).min(self.prepared.len() - 1)]
+                .specular_color
+                .sample(lambda)
+        };
         let transmission = m.transmission.clamp(0.0, 1.0) * (1.0 - metallic.clamp(0.0, 1.0));
         let bsdf = if transmission > 0.0 {
             // KHR_materials_transmission: a dielectric interface tinted by the base colour.
@@ -299,10 +305,7 @@ impl MaterialTable {
                         metallic: (metallic.clamp(0.0, 1.0) / (1.0 - transmission)).min(1.0),
                         alpha: roughness * roughness,
                         specular: m.specular_factor.clamp(0.0, 1.0),
-                        specular_color: self.prepared
-                            [(sg.material as usize).min(self.prepared.len() - 1)]
-                        .specular_color
-                        .sample(lambda),
+                        specular_color: specular_color(),
                         ior: m.ior,
                     },
                     dielectric,
@@ -319,9 +322,7 @@ impl MaterialTable {
                 metallic: metallic.clamp(0.0, 1.0),
                 alpha: roughness * roughness,
                 specular: m.specular_factor.clamp(0.0, 1.0),
-                specular_color: self.prepared[(sg.material as usize).min(self.prepared.len() - 1)]
-                    .specular_color
-                    .sample(lambda),
+                specular_color: specular_color(),
                 ior: m.ior,
             })
         };

@@ -30,10 +30,10 @@ impl RaySegment {
     /// The segment of `o + t·d` over `[0, t_end)`; `None` when a medium is a voxel grid
     /// (no closed form) or no medium overlaps the ray.
     pub fn new(pm: &PathMedia<'_>, o: Vec3, d: Vec3, t_end: f32) -> Option<Self> {
-        let media = pm.set().media();
-        if media.iter().any(|m| !m.is_analytic()) {
+        if pm.set().has_grid() {
             return None;
         }
+        let media = pm.set().media();
         let mut intervals = [Intervals::default(); MAX_MEDIA];
         let mut hull = (f32::INFINITY, f32::NEG_INFINITY);
         for (iv, m) in intervals.iter_mut().zip(media) {
