@@ -50,6 +50,11 @@ pub struct RenderArgs {
     /// sampling alone; for comparisons).
     #[arg(long = "no-equiangular")]
     pub no_equiangular: bool,
+    /// Meshes placed more than once (glTF nodes sharing a mesh, EXT_mesh_gpu_instancing):
+    /// `auto` stores each once and instances it when it has at least 64 triangles, `on`
+    /// instances every shared mesh, `off` flattens every copy into world space.
+    #[arg(long)]
+    pub instancing: Option<String>,
     /// Tone map for the PNG: clamp, reinhard (or reinhard:WHITE), aces, khronos-neutral.
     #[arg(long = "tone-map")]
     pub tone_map: Option<String>,
@@ -252,6 +257,9 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
         }
         if a.no_equiangular {
             s.equiangular = false;
+        }
+        if let Some(v) = &a.instancing {
+            s.instancing = v.parse().map_err(|e: String| bad(format!("--instancing: {e}")))?;
         }
         if let Some(v) = a.threads {
             s.threads = v;
@@ -756,6 +764,16 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
         g.build_time.as_secs_f64(),
         g.plane_count()
     );
+    if g.instance_count() > 0 {
+        println!(
+            "instancing: {} instances of {} shared meshes (two-level BVH): {} triangles stored for {} drawn, {:.1} MB of geometry",
+            g.instance_count(),
+            g.prototype_count(),
+            g.stored_triangle_count(),
+            g.triangle_count(),
+            g.memory_bytes() as f64 / 1e6
+        );
+    }
     let _ = w.resource::<Materials>();
     let _ = w.resource::<LoadReport>();
     for n in &w.resource::<BuildNotes>().0 {

@@ -168,7 +168,7 @@ fn vertex_colours_multiply_the_base_colour() {
     let t = table(&s);
     let m = material_index(&s, "uv1");
     let tri = (0..g.triangle_count() as u32).find(|&i| g.prim_material(i) == m).expect("tri");
-    let sg = g.surface_at(tri, [1.0 / 3.0; 3]);
+    let sg = g.surface_at(brume::accel::NO_INSTANCE, tri, [1.0 / 3.0; 3]);
     assert_close(sg.color, fc, 1e-6, "interpolated constant colour");
     let mut plain = sg;
     plain.color = Vec4::ONE;
@@ -177,7 +177,11 @@ fn vertex_colours_multiply_the_base_colour() {
     // Untextured geometry without COLOR_0 is white.
     let mirror = material_index(&s, "mirror");
     let tri = (0..g.triangle_count() as u32).find(|&i| g.prim_material(i) == mirror).unwrap();
-    assert_eq!(g.surface_at(tri, [1.0 / 3.0; 3]).color, Vec4::ONE, "no COLOR_0 → white");
+    assert_eq!(
+        g.surface_at(brume::accel::NO_INSTANCE, tri, [1.0 / 3.0; 3]).color,
+        Vec4::ONE,
+        "no COLOR_0 → white"
+    );
 }
 
 #[test]

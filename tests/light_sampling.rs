@@ -168,7 +168,7 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
             .intersect(&brume::geometry::Ray::new(p_ref, ls.wi))
             .expect("wi must hit the emitter");
         let sg = geometry.surface(&hit);
-        let pdf = lights.emitter_pdf(hit.prim, p_ref, &sg);
+        let pdf = lights.emitter_pdf(&hit, &geometry, p_ref, &sg);
         assert!(
             // The MIS pdf is recomputed at the re-intersected point, whose f32 position
             // differs from the sampled one by rounding; 1e-3 relative covers that.
@@ -182,7 +182,7 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
     // (s, t) = (a + b, a / (a + b)). Uniform area density on the triangle becomes the smooth
     // density 2 s on the unit square (no discontinuity for the harness's cell quadrature to
     // smear, as the triangle's diagonal edge would).
-    let tri = geometry.triangle_positions(0);
+    let tri = geometry.triangle_positions(brume::accel::NO_INSTANCE, 0);
     let e1 = tri[1] - tri[0];
     let e2 = tri[2] - tri[0];
     let cfg = Chi2Config { n_samples: 200_000, ..Chi2Config::default() };

@@ -105,7 +105,7 @@ fn light_sample_pdf_matches_emitter_pdf_of_the_hit() {
                 continue;
             };
             let sg = g.surface(&h);
-            let pdf = lights.emitter_pdf(h.prim, p, &sg);
+            let pdf = lights.emitter_pdf(&h, &g, p, &sg);
             // 1e-3 relative: the same formula evaluated from a slightly different
             // (re-intersected) point.
             assert!(

@@ -1,32 +1,40 @@
-//! Acceleration structure: all triangles and bounded analytic shapes of the scene in world
-//! space, packed in BVH order, with one obvhs compressed-wide BVH (CWBVH) over them; the
-//! leaf test is a closure that matches on the primitive kind (watertight triangle test or
-//! the shape's own test). Infinite planes have no bounding box, so they stay outside the
-//! BVH and are tested on every ray.
+//! Acceleration structure: a two-level BVH (obvhs compressed-wide BVHs, CWBVH).
 //!
-//! This module knows nothing about ECS: [`SceneGeometry::build_scene`] takes mesh and shape
-//! placements and returns the packed structure; `app` wraps it as a resource. Per-ray code
-//! touches only flat arrays: no indirection through `primitive_indices` at hit time, because
-//! the primitives are reordered into the BVH's leaf order after the build.
+//! - The **world set** ([`prims::PrimBvh`]) holds, in world space, the triangles of every
+//!   mesh placed once (or flattened by the instancing rule), the bounded analytic shapes,
+//!   and the infinite planes (outside its BVH, tested on every ray: they have no box).
+//! - Each **prototype** is one shared mesh's triangles in its local space, in its own BVH;
+//!   each [`Instance`] places a prototype with an affine transform. A top-level BVH over
+//!   the instances' world boxes finds the instances a ray meets; the ray is carried into
+//!   local space for the prototype's BVH (`t` is the same in both spaces).
+//!
+//! A scene with no instances has no top level and traces exactly as a one-level BVH. Which
+//! meshes become instances is [`Instancing`]'s rule: by default a mesh placed at least
+//! twice with at least [`AUTO_MIN_TRIANGLES`] triangles (small meshes are cheaper flattened
+//! than traced through a transform).
+//!
+//! This module knows nothing about ECS: [`SceneGeometry::build_with`] takes mesh and shape
+//! placements and returns the packed structure; `app` wraps it as a resource.
 
+mod instance;
+mod prims;
+
+use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Duration;
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 use obvhs::{
     BvhBuildParams,
-    aabb::Aabb,
-    cwbvh::{
-        CwBvh,
-        builder::{build_cwbvh, build_cwbvh_from_tris},
-    },
+    cwbvh::{CwBvh, builder::build_cwbvh},
     ray::{Ray as BvhRay, RayHit},
-    triangle::Triangle,
 };
+
+pub use instance::Instance;
+use prims::PrimBvh;
 
 use crate::geometry::{
     Cuboid, Disc, HeightField, Plane, Ray, RigidFrame, Shape, ShearedRay, Sphere,
-    barycentric_point_error,
 };
 use crate::scene::{MeshData, ShapeInstance, ShapeKind};
 
@@ -34,11 +42,41 @@ use crate::scene::{MeshData, ShapeInstance, ShapeKind};
 /// into the shape table).
 const SHAPE_TAG: u32 = u32::MAX;
 
+/// [`SurfaceHit::inst`] of a primitive of the world set (not instanced).
+pub const NO_INSTANCE: u32 = u32::MAX;
+
+/// Under [`Instancing::Auto`], meshes with fewer triangles are flattened even when shared.
+pub const AUTO_MIN_TRIANGLES: usize = 64;
+
+/// Which shared meshes become instances of one stored copy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Instancing {
+    /// A mesh placed at least twice with at least [`AUTO_MIN_TRIANGLES`] triangles.
+    #[default]
+    Auto,
+    /// Every mesh placed at least twice.
+    Always,
+    /// None: every placement is flattened into world space.
+    Never,
+}
+
+impl std::str::FromStr for Instancing {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Self::Auto),
+            "on" | "always" => Ok(Self::Always),
+            "off" | "never" => Ok(Self::Never),
+            _ => Err(format!("instancing must be auto, on or off (got '{s}')")),
+        }
+    }
+}
+
 /// Per-primitive data, in BVH order (then the unbounded planes).
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleRecord {
-    /// Indices into the global per-vertex arrays, front face counter-clockwise; for an
-    /// analytic shape `[u32::MAX, shape index, 0]`.
+    /// Indices into the per-vertex arrays, front face counter-clockwise; for an analytic
+    /// shape `[u32::MAX, shape index, 0]`.
     pub v: [u32; 3],
     /// Material index.
     pub material: u32,
@@ -58,13 +96,16 @@ pub enum Prim<'a> {
 pub struct SurfaceHit {
     /// Ray parameter.
     pub t: f32,
-    /// Primitive index (indexes [`SceneGeometry::prim`]).
+    /// Instance, or [`NO_INSTANCE`] for the world set.
+    pub inst: u32,
+    /// Primitive index within the world set or the instance's prototype.
     pub prim: u32,
     /// Triangle: barycentric weights of its three vertices; shape: the local hit point.
     pub b: [f32; 3],
 }
 
-/// Geometry of a hit point, interpolated from the triangle or evaluated on the shape.
+/// Geometry of a hit point, interpolated from the triangle or evaluated on the shape
+/// (world space).
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceGeometry {
     /// World position, m.
@@ -94,34 +135,20 @@ pub struct SurfaceGeometry {
     pub material: u32,
 }
 
-/// All scene primitives, world space: triangles and bounded shapes in one BVH (BVH order),
-/// infinite planes outside it (tested on every ray; they have no bounding box).
+/// All scene primitives: the world set, and instances of prototypes under a top-level BVH.
 #[derive(Debug, Default)]
 pub struct SceneGeometry {
-    bvh: Option<CwBvh>,
-    /// World-space triangle vertices, BVH order (unused entries for shape leaves).
-    positions: Vec<[Vec3; 3]>,
-    /// Primitive records: BVH leaves in BVH order, then the planes.
-    triangles: Vec<TriangleRecord>,
-    /// Analytic shapes.
-    shapes: Vec<Shape>,
-    /// (primitive index, shape index) of each infinite plane.
-    planes: Vec<(u32, u32)>,
-    /// True when the BVH holds shapes as well as triangles (the leaf test then checks the
-    /// primitive's kind; triangle-only scenes skip that load).
-    mixed: bool,
-    triangle_count: usize,
-    normals: Vec<Vec3>,
-    uvs: Vec<Vec2>,
-    tangents: Vec<Vec4>,
-    /// UV set 1 per vertex; empty when no mesh has one (saves the memory).
-    uvs1: Vec<Vec2>,
-    /// Vertex colours; empty when no mesh has any.
-    colors: Vec<Vec4>,
+    world: PrimBvh,
+    prototypes: Vec<PrimBvh>,
+    /// Instances, in the top-level BVH's leaf order.
+    instances: Vec<Instance>,
+    tlas: Option<CwBvh>,
+    /// Triangles drawn through instances (each instance counts its prototype's).
+    instanced_triangles: usize,
     /// Bounds (min, max) of the bounded primitives (planes are infinite and left out, so
     /// camera framing and fitted fog ignore them); none: (∞, −∞).
     pub bounds: (Vec3, Vec3),
-    /// Time spent building the BVH.
+    /// Time spent building the BVHs.
     pub build_time: Duration,
 }
 
@@ -168,419 +195,338 @@ pub fn shape_from_instance(inst: &ShapeInstance) -> Shape {
 }
 
 impl SceneGeometry {
-    /// Pack and build triangles only (see [`SceneGeometry::build_scene`]).
+    /// Pack and build triangles only (see [`SceneGeometry::build_with`]).
     pub fn build(placements: &[Placement]) -> Self {
-        Self::build_scene(placements, &[])
+        Self::build_with(placements, &[], Instancing::Auto)
     }
 
-    /// Pack and build triangles and analytic shapes. Degenerate (zero-area) triangles and
-    /// zero-size shapes are dropped here: they can never be hit and would only waste BVH
-    /// nodes.
+    /// Pack and build triangles and analytic shapes, instancing by the default rule.
     pub fn build_scene(placements: &[Placement], shape_instances: &[ShapeInstance]) -> Self {
-        let total_vertices: usize = placements.iter().map(|p| p.mesh.positions.len()).sum();
-        let total_tris: usize = placements.iter().map(|p| p.mesh.triangle_count()).sum();
-        let mut normals = Vec::with_capacity(total_vertices);
-        let mut uvs = Vec::with_capacity(total_vertices);
-        let mut tangents = Vec::with_capacity(total_vertices);
-        let any_uv1 = placements.iter().any(|p| !p.mesh.uvs1.is_empty());
-        let any_color = placements.iter().any(|p| !p.mesh.colors.is_empty());
-        let mut uvs1 = Vec::with_capacity(if any_uv1 { total_vertices } else { 0 });
-        let mut colors = Vec::with_capacity(if any_color { total_vertices } else { 0 });
-        let mut world_pos = Vec::with_capacity(total_vertices);
-        let mut records = Vec::with_capacity(total_tris);
-        let mut tris = Vec::with_capacity(total_tris);
-        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        Self::build_with(placements, shape_instances, Instancing::Auto)
+    }
 
-        for pl in placements {
-            let m = &pl.mesh;
-            let base = world_pos.len() as u32;
-            let xf = pl.transform;
-            let normal_xf = Mat3::from_mat4(xf).inverse().transpose();
-            let flip = xf.determinant() < 0.0;
-            for (i, &p) in m.positions.iter().enumerate() {
-                let wp = xf.transform_point3(p);
-                world_pos.push(wp);
-                let n = m.normals.get(i).copied().unwrap_or(Vec3::ZERO);
-                normals.push((normal_xf * n).normalize_or_zero());
-                uvs.push(m.uvs.get(i).copied().unwrap_or(Vec2::ZERO));
-                let t = m.tangents.get(i).copied().unwrap_or(Vec4::ZERO);
-                let tw = xf.transform_vector3(t.truncate()).normalize_or_zero();
-                let hand = if flip { -t.w } else { t.w };
-                tangents.push(tw.extend(hand));
-                if any_uv1 {
-                    uvs1.push(m.uvs1.get(i).copied().unwrap_or(Vec2::ZERO));
-                }
-                if any_color {
-                    colors.push(m.colors.get(i).copied().unwrap_or(Vec4::ONE));
-                }
-            }
-            for tri in m.indices.chunks_exact(3) {
-                let (a, mut b, mut c) = (tri[0] + base, tri[1] + base, tri[2] + base);
-                // A mirroring transform reverses the winding (glTF 2.0 §3.7.4); swap to keep
-                // counter-clockwise = front in world space.
-                if flip {
-                    std::mem::swap(&mut b, &mut c);
-                }
-                let (p0, p1, p2) =
-                    (world_pos[a as usize], world_pos[b as usize], world_pos[c as usize]);
-                let area2 = (p1 - p0).cross(p2 - p0).length();
-                if !(area2 > 0.0) || !area2.is_finite() {
-                    continue;
-                }
-                for p in [p0, p1, p2] {
-                    lo = lo.min(p);
-                    hi = hi.max(p);
-                }
-                records.push(TriangleRecord { v: [a, b, c], material: m.material });
-                tris.push(Triangle { v0: p0.into(), v1: p1.into(), v2: p2.into() });
-            }
+    /// Pack and build triangles and analytic shapes. Placements sharing one mesh (the same
+    /// `Arc`) become instances of one stored copy when `instancing` says so; the others are
+    /// flattened into world space. Degenerate (zero-area) triangles, zero-size shapes and
+    /// instances with singular transforms are dropped: they can never be hit.
+    pub fn build_with(
+        placements: &[Placement],
+        shape_instances: &[ShapeInstance],
+        instancing: Instancing,
+    ) -> Self {
+        let mut uses: HashMap<*const MeshData, usize> = HashMap::new();
+        for p in placements {
+            *uses.entry(Arc::as_ptr(&p.mesh)).or_default() += 1;
         }
+        let instanced = |m: &Arc<MeshData>| {
+            let n = uses.get(&Arc::as_ptr(m)).copied().unwrap_or(0);
+            match instancing {
+                Instancing::Never => false,
+                Instancing::Always => n >= 2,
+                Instancing::Auto => n >= 2 && m.triangle_count() >= AUTO_MIN_TRIANGLES,
+            }
+        };
+        let (shared, flat): (Vec<&Placement>, Vec<&Placement>) =
+            placements.iter().partition(|p| instanced(&p.mesh));
+        let flat: Vec<Placement> = flat.into_iter().cloned().collect();
 
-        // Shapes: bounded ones go into the BVH after the triangles, planes stay outside.
-        // Their own build (height-field quadtrees) counts as BVH build time.
-        let shape_start = std::time::Instant::now();
-        let mut shapes = Vec::new();
-        let mut bounded: Vec<(u32, Aabb)> = Vec::new();
-        let mut plane_shapes = Vec::new();
-        let mut shape_material = Vec::new();
-        for inst in shape_instances {
-            let shape = shape_from_instance(inst);
-            if shape.is_degenerate() {
+        let mut build_time = Duration::ZERO;
+        let world = PrimBvh::build(&flat, shape_instances, &mut build_time);
+        let (mut lo, mut hi) = world.bounds;
+
+        // Prototypes, one per shared mesh, in first-use order.
+        let mut prototype_of: HashMap<*const MeshData, u32> = HashMap::new();
+        let mut prototypes = Vec::new();
+        let mut meshes = Vec::new();
+        let mut instances = Vec::new();
+        for p in shared {
+            let key = Arc::as_ptr(&p.mesh);
+            let id = *prototype_of.entry(key).or_insert_with(|| {
+                prototypes.push(prims::build_prototype(&p.mesh, &mut build_time));
+                meshes.push(Arc::clone(&p.mesh));
+                (prototypes.len() - 1) as u32
+            });
+            let proto = &prototypes[id as usize];
+            if proto.triangle_count == 0 {
                 continue;
             }
-            let idx = shapes.len() as u32;
-            match shape.bounds() {
-                Some((a, b)) => {
-                    lo = lo.min(a);
-                    hi = hi.max(b);
-                    bounded.push((idx, Aabb::new(a.into(), b.into())));
-                }
-                None => plane_shapes.push(idx),
+            if let Some(inst) = Instance::new(id, p.transform) {
+                instances.push(inst);
             }
-            shapes.push(shape);
-            shape_material.push(inst.material);
         }
-        let triangle_count = tris.len();
-        let shape_record =
-            |i: u32| TriangleRecord { v: [SHAPE_TAG, i, 0], material: shape_material[i as usize] };
 
-        let mut build_time = shape_start.elapsed();
-        let params = BvhBuildParams::medium_build();
-        let (bvh, mut positions, mut triangles) = if tris.is_empty() && bounded.is_empty() {
-            (None, Vec::new(), Vec::new())
-        } else if bounded.is_empty() {
-            let bvh = build_cwbvh_from_tris(&tris, params, &mut build_time);
-            let positions: Vec<[Vec3; 3]> = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| {
-                    let t = &tris[i as usize];
-                    [t.v0.into(), t.v1.into(), t.v2.into()]
-                })
-                .collect();
-            let triangles = bvh.primitive_indices.iter().map(|&i| records[i as usize]).collect();
-            (Some(bvh), positions, triangles)
-        } else {
-            let mut aabbs: Vec<Aabb> = tris.iter().map(|t| t.aabb()).collect();
-            aabbs.extend(bounded.iter().map(|&(_, b)| b));
-            let bvh = build_cwbvh(&aabbs, params, &mut build_time);
-            let n = tris.len();
-            let mut positions = Vec::with_capacity(bvh.primitive_indices.len());
-            let mut triangles = Vec::with_capacity(bvh.primitive_indices.len());
-            for &i in &bvh.primitive_indices {
-                let i = i as usize;
-                if i < n {
-                    let t = &tris[i];
-                    positions.push([t.v0.into(), t.v1.into(), t.v2.into()]);
-                    triangles.push(records[i]);
+        // World boxes of the instances: exact (every vertex transformed) while that stays
+        // cheap, so camera framing and fitted fog see the same bounds as a flattened scene;
+        // the transformed prototype box beyond that.
+        let start = std::time::Instant::now();
+        let vertex_work: usize =
+            instances.iter().map(|i| meshes[i.prototype as usize].positions.len()).sum();
+        let exact = vertex_work <= 20_000_000;
+        let boxes: Vec<obvhs::aabb::Aabb> = instances
+            .iter()
+            .map(|inst| {
+                let xf = inst.to_world.xf;
+                let (mut a, mut b) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+                let mut add = |p: Vec3| {
+                    let w = Vec3::from(xf.transform_point3a(p.into()));
+                    a = a.min(w);
+                    b = b.max(w);
+                };
+                if exact {
+                    let proto = &prototypes[inst.prototype as usize];
+                    for i in 0..proto.triangle_count as u32 {
+                        proto.triangle(i).into_iter().for_each(&mut add);
+                    }
                 } else {
-                    positions.push([Vec3::NAN; 3]);
-                    triangles.push(shape_record(bounded[i - n].0));
+                    let (l, h) = prototypes[inst.prototype as usize].bounds;
+                    for c in 0..8 {
+                        add(Vec3::select(
+                            glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0),
+                            h,
+                            l,
+                        ));
+                    }
                 }
-            }
-            (Some(bvh), positions, triangles)
+                lo = lo.min(a);
+                hi = hi.max(b);
+                prims::aabb_of((a, b))
+            })
+            .collect();
+        build_time += start.elapsed();
+        let (tlas, instances) = if instances.is_empty() {
+            (None, instances)
+        } else {
+            let tlas = build_cwbvh(&boxes, BvhBuildParams::medium_build(), &mut build_time);
+            let ordered = tlas.primitive_indices.iter().map(|&i| instances[i as usize]).collect();
+            (Some(tlas), ordered)
         };
-        let mut planes = Vec::with_capacity(plane_shapes.len());
-        for idx in plane_shapes {
-            planes.push((triangles.len() as u32, idx));
-            positions.push([Vec3::NAN; 3]);
-            triangles.push(shape_record(idx));
-        }
+        let instanced_triangles = instances
+            .iter()
+            .map(|i: &Instance| prototypes[i.prototype as usize].triangle_count)
+            .sum();
         Self {
-            bvh,
-            positions,
-            triangles,
-            mixed: !bounded.is_empty(),
-            shapes,
-            planes,
-            triangle_count,
-            normals,
-            uvs,
-            tangents,
-            uvs1,
-            colors,
+            world,
+            prototypes,
+            instances,
+            tlas,
+            instanced_triangles,
             bounds: (lo, hi),
             build_time,
         }
     }
 
-    /// Number of triangles.
+    /// Number of triangles drawn (each instance counts its prototype's triangles).
     pub fn triangle_count(&self) -> usize {
-        self.triangle_count
+        self.world.triangle_count + self.instanced_triangles
+    }
+
+    /// Number of triangles stored (the world set's and one copy of each prototype's).
+    pub fn stored_triangle_count(&self) -> usize {
+        self.world.triangle_count + self.prototypes.iter().map(|p| p.triangle_count).sum::<usize>()
+    }
+
+    /// Number of instances (placements of shared meshes).
+    pub fn instance_count(&self) -> usize {
+        self.instances.len()
+    }
+
+    /// Number of prototypes (shared meshes stored once).
+    pub fn prototype_count(&self) -> usize {
+        self.prototypes.len()
     }
 
     /// Number of analytic shapes (planes included).
     pub fn shape_count(&self) -> usize {
-        self.shapes.len()
+        self.world.shapes.len()
     }
 
     /// Number of infinite planes.
     pub fn plane_count(&self) -> usize {
-        self.planes.len()
+        self.world.planes.len()
     }
 
     /// Bytes of the packed per-ray data, from element counts: triangle vertices and records,
     /// per-vertex shading attributes, BVH nodes and leaf indices, shapes (height-field
-    /// samples and quadtrees included).
+    /// samples and quadtrees included), instances and the top-level BVH.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        let bvh = self.bvh.as_ref().map_or(0, |b| {
+        let tlas = self.tlas.as_ref().map_or(0, |b| {
             b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
                 + b.primitive_indices.len() * size_of::<u32>()
         });
-        let shapes: usize = self
-            .shapes
-            .iter()
-            .map(|s| match s {
-                Shape::HeightField(h) => h.memory_bytes(),
-                _ => 0,
-            })
-            .sum();
-        self.positions.len() * size_of::<[Vec3; 3]>()
-            + self.triangles.len() * size_of::<TriangleRecord>()
-            + self.normals.len() * size_of::<Vec3>()
-            + self.uvs.len() * size_of::<Vec2>()
-            + self.tangents.len() * size_of::<Vec4>()
-            + self.shapes.len() * size_of::<Shape>()
-            + bvh
-            + shapes
+        self.world.memory_bytes()
+            + self.prototypes.iter().map(PrimBvh::memory_bytes).sum::<usize>()
+            + self.instances.len() * size_of::<Instance>()
+            + tlas
     }
 
-    /// Number of primitives (triangles and shapes); primitive indices are below this.
+    /// Number of primitives in the world set; world primitive indices are below this.
     pub fn prim_count(&self) -> usize {
-        self.triangles.len()
+        self.world.records.len()
     }
 
     /// True when the scene has no primitive.
     pub fn is_empty(&self) -> bool {
-        self.triangles.is_empty()
+        self.world.records.is_empty() && self.instances.is_empty()
     }
 
-    /// Primitive `i`.
+    /// Primitive `i` of the world set.
     #[inline]
     pub fn prim(&self, i: u32) -> Prim<'_> {
-        let rec = &self.triangles[i as usize];
+        let rec = &self.world.records[i as usize];
         if rec.v[0] == SHAPE_TAG {
-            Prim::Shape(&self.shapes[rec.v[1] as usize])
+            Prim::Shape(&self.world.shapes[rec.v[1] as usize])
         } else {
-            Prim::Triangle(self.positions[i as usize])
+            Prim::Triangle(self.world.triangle(i))
         }
     }
 
-    /// Material of primitive `i`.
+    /// Material of primitive `i` of the world set.
     #[inline]
     pub fn prim_material(&self, i: u32) -> u32 {
-        self.triangles[i as usize].material
+        self.world.records[i as usize].material
     }
 
-    /// World-space vertices of triangle `i` (a triangle primitive index).
+    /// The material of every stored primitive (world set and prototypes), with repeats.
+    pub fn materials_used(&self) -> impl Iterator<Item = u32> + '_ {
+        std::iter::once(&self.world)
+            .chain(&self.prototypes)
+            .flat_map(|s| s.records.iter().map(|r| r.material))
+    }
+
+    /// Prototype of instance `inst`.
     #[inline]
-    pub fn triangle_positions(&self, i: u32) -> [Vec3; 3] {
-        self.positions[i as usize]
+    pub fn instance_prototype(&self, inst: u32) -> u32 {
+        self.instances[inst as usize].prototype
+    }
+
+    /// Local → world transform of instance `inst`.
+    pub fn instance_transform(&self, inst: u32) -> Mat4 {
+        self.instances[inst as usize].transform()
+    }
+
+    /// Number of triangles of prototype `proto`.
+    pub fn prototype_prim_count(&self, proto: u32) -> usize {
+        self.prototypes[proto as usize].records.len()
+    }
+
+    /// Material of triangle `prim` of prototype `proto`.
+    #[inline]
+    pub fn prototype_material(&self, proto: u32, prim: u32) -> u32 {
+        self.prototypes[proto as usize].records[prim as usize].material
+    }
+
+    /// World-space vertices of triangle `prim` of instance `inst` ([`NO_INSTANCE`]: of the
+    /// world set).
+    #[inline]
+    pub fn triangle_positions(&self, inst: u32, prim: u32) -> [Vec3; 3] {
+        if inst == NO_INSTANCE {
+            return self.world.triangle(prim);
+        }
+        let i = &self.instances[inst as usize];
+        let xf = i.to_world.xf;
+        self.prototypes[i.prototype as usize]
+            .triangle(prim)
+            .map(|p| Vec3::from(xf.transform_point3a(p.into())))
     }
 
     /// Closest hit along `ray` with `0 < t < ray.t_max`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SurfaceHit> {
-        let (sheared, mut bray) = prepare_ray(ray);
-        let d = Vec3::from(bray.direction);
-        let mut best = None;
-        for &(prim, si) in &self.planes {
-            if let Some(h) = self.shapes[si as usize].intersect(ray.o, d, bray.tmax) {
-                bray.tmax = h.t;
-                best = Some(SurfaceHit { t: h.t, prim, b: h.local.to_array() });
-            }
-        }
-        let Some(bvh) = self.bvh.as_ref() else { return best };
+        let (sheared, bray) = prepare_ray(ray);
+        let mut best = self
+            .world
+            .closest(ray.o, &sheared, bray, true)
+            .map(|(t, prim, b)| SurfaceHit { t, inst: NO_INSTANCE, prim, b });
+        let Some(tlas) = self.tlas.as_ref() else { return best };
+        let mut top = bray;
+        top.tmax = best.map_or(ray.t_max, |h| h.t);
         let mut hit = RayHit::none();
-        let mut best_b = [0.0f32; 3];
-        // `best_b` is written for every accepted candidate; the traversal only ever
-        // accepts a candidate closer than the current best, so the last write is the
-        // closest hit.
-        let found = if self.mixed {
-            bvh.ray_traverse(bray, &mut hit, |r, id| {
-                let rec = &self.triangles[id];
-                if rec.v[0] == SHAPE_TAG {
-                    match self.shapes[rec.v[1] as usize].intersect(ray.o, d, r.tmax) {
-                        Some(h) => {
-                            best_b = h.local.to_array();
-                            h.t
-                        }
-                        None => f32::INFINITY,
-                    }
-                } else {
-                    let [v0, v1, v2] = self.positions[id];
-                    match sheared.intersect(v0, v1, v2, r.tmax) {
-                        Some(h) => {
-                            best_b = h.b;
-                            h.t
-                        }
-                        None => f32::INFINITY,
-                    }
+        tlas.ray_traverse(top, &mut hit, |r, id| {
+            let inst = &self.instances[id];
+            let (local, dt) = inst.local_ray(&Ray { o: ray.o, d: ray.d, t_max: r.tmax });
+            let (sh, lb) = prepare_ray(&local);
+            match self.prototypes[inst.prototype as usize].closest(local.o, &sh, lb, false) {
+                Some((t, prim, b)) if t + dt < r.tmax => {
+                    best = Some(SurfaceHit { t: t + dt, inst: id as u32, prim, b });
+                    t + dt
                 }
-            })
-        } else {
-            bvh.ray_traverse(bray, &mut hit, |r, id| {
-                let [v0, v1, v2] = self.positions[id];
-                match sheared.intersect(v0, v1, v2, r.tmax) {
-                    Some(h) => {
-                        best_b = h.b;
-                        h.t
-                    }
-                    None => f32::INFINITY,
-                }
-            })
-        };
-        if found { Some(SurfaceHit { t: hit.t, prim: hit.primitive_id, b: best_b }) } else { best }
+                _ => f32::INFINITY,
+            }
+        });
+        best
     }
 
     /// True when nothing blocks `ray` over `0 < t < ray.t_max`.
     #[inline]
     pub fn unoccluded(&self, ray: &Ray) -> bool {
+        self.unoccluded_by(ray, |_| true)
+    }
+
+    /// True when no hit over `0 < t < ray.t_max` blocks `ray`: `blocks` is asked about the
+    /// hits in no particular order (each primitive once) until it answers true. It may keep
+    /// state, e.g. multiply the transmittance of the surfaces it lets through.
+    #[inline]
+    pub fn unoccluded_by(&self, ray: &Ray, mut blocks: impl FnMut(&SurfaceHit) -> bool) -> bool {
         let (sheared, bray) = prepare_ray(ray);
-        let d = Vec3::from(bray.direction);
-        for &(_, si) in &self.planes {
-            if self.shapes[si as usize].intersect(ray.o, d, ray.t_max).is_some() {
-                return false;
-            }
+        if self.world.any_hit(ray.o, &sheared, bray, true, |prim, t, b| {
+            blocks(&SurfaceHit { t, inst: NO_INSTANCE, prim, b })
+        }) {
+            return false;
         }
-        let Some(bvh) = self.bvh.as_ref() else { return true };
-        if self.mixed {
-            bvh.ray_traverse_miss(bray, |r, id| {
-                let rec = &self.triangles[id];
-                if rec.v[0] == SHAPE_TAG {
-                    self.shapes[rec.v[1] as usize]
-                        .intersect(ray.o, d, r.tmax)
-                        .map_or(f32::INFINITY, |h| h.t)
-                } else {
-                    let [v0, v1, v2] = self.positions[id];
-                    sheared.intersect(v0, v1, v2, r.tmax).map_or(f32::INFINITY, |h| h.t)
-                }
-            })
+        let Some(tlas) = self.tlas.as_ref() else { return true };
+        tlas.ray_traverse_miss(bray, |r, id| {
+            let inst = &self.instances[id];
+            let (local, dt) = inst.local_ray(&Ray { o: ray.o, d: ray.d, t_max: r.tmax });
+            let (sh, lb) = prepare_ray(&local);
+            let blocked = self.prototypes[inst.prototype as usize].any_hit(
+                local.o,
+                &sh,
+                lb,
+                false,
+                |prim, t, b| blocks(&SurfaceHit { t: t + dt, inst: id as u32, prim, b }),
+            );
+            if blocked { 0.0 } else { f32::INFINITY }
+        })
+    }
+
+    /// Material of the primitive a hit is on.
+    #[inline]
+    pub fn hit_material(&self, hit: &SurfaceHit) -> u32 {
+        if hit.inst == NO_INSTANCE {
+            self.world.records[hit.prim as usize].material
         } else {
-            bvh.ray_traverse_miss(bray, |r, id| {
-                let [v0, v1, v2] = self.positions[id];
-                sheared.intersect(v0, v1, v2, r.tmax).map_or(f32::INFINITY, |h| h.t)
-            })
+            let proto = self.instances[hit.inst as usize].prototype;
+            self.prototypes[proto as usize].records[hit.prim as usize].material
         }
     }
 
     /// Geometry at a hit.
     #[inline]
     pub fn surface(&self, hit: &SurfaceHit) -> SurfaceGeometry {
-        let rec = &self.triangles[hit.prim as usize];
-        if rec.v[0] == SHAPE_TAG {
-            self.shape_surface(hit.prim, Vec3::from_array(hit.b))
+        if hit.inst == NO_INSTANCE && self.world.is_shape(hit.prim) {
+            self.world.shape_surface(hit.prim, Vec3::from_array(hit.b))
         } else {
-            self.surface_at(hit.prim, hit.b)
+            self.surface_at(hit.inst, hit.prim, hit.b)
         }
     }
 
-    /// Geometry of shape primitive `prim` at its local point `local` (as in
+    /// Geometry of world-set shape primitive `prim` at its local point `local` (as in
     /// [`SurfaceHit::b`]).
     #[inline]
     pub fn shape_surface(&self, prim: u32, local: Vec3) -> SurfaceGeometry {
-        let rec = self.triangles[prim as usize];
-        let shape = &self.shapes[rec.v[1] as usize];
-        let s = shape.surface(local);
-        let dpdu = if s.dpdu.is_finite() && s.dpdu.length_squared() > 0.0 {
-            s.dpdu
-        } else {
-            crate::math::Frame::from_z(s.n).x
-        };
-        SurfaceGeometry {
-            p: s.p,
-            p_error: s.p_error,
-            ng: s.n,
-            ns: if s.ns.dot(s.n) < 0.0 { -s.ns } else { s.ns },
-            tangent: Vec4::ZERO,
-            uv: s.uv,
-            // Shapes have one parameterisation and no vertex colours.
-            uv1: s.uv,
-            color: Vec4::ONE,
-            dpdu,
-            area: shape.area(),
-            material: rec.material,
-        }
+        self.world.shape_surface(prim, local)
     }
 
-    /// Interpolated geometry at barycentrics `b` of triangle `tri`.
+    /// Interpolated world-space geometry at barycentrics `b` of triangle `tri` of instance
+    /// `inst` ([`NO_INSTANCE`]: of the world set).
     #[inline]
-    pub fn surface_at(&self, tri: u32, b: [f32; 3]) -> SurfaceGeometry {
-        let rec = self.triangles[tri as usize];
-        let [p0, p1, p2] = self.positions[tri as usize];
-        let p = p0 * b[0] + p1 * b[1] + p2 * b[2];
-        let p_error = barycentric_point_error(b, p0, p1, p2);
-        let cross = (p1 - p0).cross(p2 - p0);
-        let area = 0.5 * cross.length();
-        let ng = cross.normalize_or(Vec3::Z);
-        let [i0, i1, i2] = rec.v.map(|v| v as usize);
-        let n = self.normals[i0] * b[0] + self.normals[i1] * b[1] + self.normals[i2] * b[2];
-        let mut ns = n.normalize_or(ng);
-        if !ns.is_finite() {
-            ns = ng;
+    pub fn surface_at(&self, inst: u32, tri: u32, b: [f32; 3]) -> SurfaceGeometry {
+        if inst == NO_INSTANCE {
+            return self.world.surface_at(tri, b, None);
         }
-        let (uv0, uv1, uv2) = (self.uvs[i0], self.uvs[i1], self.uvs[i2]);
-        let uv = uv0 * b[0] + uv1 * b[1] + uv2 * b[2];
-        // PBR 4e §6.5.3: solve the 2×2 system relating UV and position differences.
-        let (duv02, duv12) = (uv0 - uv2, uv1 - uv2);
-        let det = duv02.x * duv12.y - duv02.y * duv12.x;
-        let dpdu = if det.abs() > 1e-12 {
-            ((p0 - p2) * duv12.y - (p1 - p2) * duv02.y) / det
-        } else {
-            Vec3::ZERO
-        };
-        let dpdu = if dpdu.is_finite() && dpdu.length_squared() > 0.0 {
-            dpdu
-        } else {
-            crate::math::Frame::from_z(ng).x
-        };
-        let tangent =
-            self.tangents[i0] * b[0] + self.tangents[i1] * b[1] + self.tangents[i2] * b[2];
-        let lerp2 = |a: &[Vec2]| match (a.get(i0), a.get(i1), a.get(i2)) {
-            (Some(&a0), Some(&a1), Some(&a2)) => a0 * b[0] + a1 * b[1] + a2 * b[2],
-            _ => Vec2::ZERO,
-        };
-        let uv1 = lerp2(&self.uvs1);
-        let color = match (self.colors.get(i0), self.colors.get(i1), self.colors.get(i2)) {
-            (Some(&c0), Some(&c1), Some(&c2)) => c0 * b[0] + c1 * b[1] + c2 * b[2],
-            _ => Vec4::ONE,
-        };
-        // Keep the shading normal on the front side of the geometry it belongs to.
-        let ng = if ns.dot(ng) < 0.0 { -ng } else { ng };
-        SurfaceGeometry {
-            p,
-            p_error,
-            ng,
-            ns,
-            tangent,
-            uv,
-            uv1,
-            color,
-            dpdu,
-            area,
-            material: rec.material,
-        }
+        let i = &self.instances[inst as usize];
+        self.prototypes[i.prototype as usize].surface_at(tri, b, Some(&i.to_world))
     }
 }
 
@@ -703,7 +649,7 @@ mod tests {
                 let (u, v) = (rnd(), rnd());
                 let b =
                     if u + v > 1.0 { [u + v - 1.0, 1.0 - u, 1.0 - v] } else { [1.0 - u - v, u, v] };
-                let sg = g.surface_at(0, b);
+                let sg = g.surface_at(NO_INSTANCE, 0, b);
                 let d = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize_or(Vec3::Y);
                 let r = spawn_ray(sg.p, sg.p_error, sg.ng, d);
                 assert!(g.intersect(&r).is_none(), "re-hit at scale {s}, b = {b:?}, d = {d:?}");

@@ -82,7 +82,11 @@ pub fn build_geometry(
     let placements: Vec<Placement> =
         meshes.iter().map(|(m, t)| Placement { mesh: m.0.clone(), transform: t.0 }).collect();
     let shapes: Vec<crate::scene::ShapeInstance> = shapes.iter().map(|s| s.0.clone()).collect();
-    commands.insert_resource(Geometry(SceneGeometry::build_scene(&placements, &shapes)));
+    commands.insert_resource(Geometry(SceneGeometry::build_with(
+        &placements,
+        &shapes,
+        settings.instancing,
+    )));
     let (mut mats, texs) = match materials {
         Some(mut m) => (std::mem::take(&mut m.materials), std::mem::take(&mut m.textures)),
         None => (Vec::new(), Vec::new()),
@@ -514,12 +518,18 @@ fn needs_default_light(
     geometry: &SceneGeometry,
     materials: &MaterialTable,
 ) -> bool {
-    let lit_by_lights = !set.lights().iter().all(|l| match *l {
-        crate::lights::Light::Triangle { tri } | crate::lights::Light::Sphere { prim: tri, .. } => {
-            let m = materials.get(geometry.prim_material(tri));
-            m.emissive_texture.is_some()
-        }
-        _ => false,
+    use crate::lights::Light;
+    let lit_by_lights = !set.lights().iter().all(|l| {
+        let material = match *l {
+            Light::Triangle { inst, tri } if inst != crate::accel::NO_INSTANCE => {
+                geometry.prototype_material(geometry.instance_prototype(inst), tri)
+            }
+            Light::Triangle { tri: prim, .. }
+            | Light::Sphere { prim, .. }
+            | Light::Disc { prim, .. } => geometry.prim_material(prim),
+            _ => return false,
+        };
+        materials.get(material).emissive_texture.is_some()
     });
     // Emissive analytic shapes other than spheres (boxes, discs, planes, height fields) are
     // not light-sampled, but they light the scene through BSDF sampling all the same.
@@ -547,8 +557,8 @@ pub fn finish_build(
 ) {
     let g = &geometry.0;
     let mut used = vec![false; materials.0.materials.len()];
-    for i in 0..g.prim_count() as u32 {
-        if let Some(u) = used.get_mut(g.prim_material(i) as usize) {
+    for m in g.materials_used() {
+        if let Some(u) = used.get_mut(m as usize) {
             *u = true;
         }
     }

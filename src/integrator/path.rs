@@ -164,12 +164,13 @@ fn sample_direct<const MEDIA: bool>(
         }
     };
     stats.rays += 1;
-    if !scene.geometry.unoccluded(&shadow) {
+    let visible = shadow_visibility(scene, &shadow);
+    if !(visible > 0.0) {
         return SampledSpectrum::ZERO;
     }
     let mut r_l = r_p * ls.pdf;
     let mut r_u = r_p * scatter_pdf;
-    let mut tr = SampledSpectrum::ONE;
+    let mut tr = SampledSpectrum::splat(visible);
     if MEDIA {
         if let Some(pm) = media {
             let (d, len) = metric(&shadow);
@@ -199,6 +200,28 @@ fn sample_direct<const MEDIA: bool>(
         }
     }
     f_hat * tr * ls.li * (weight / denom)
+}
+
+/// Fraction of light that reaches the end of a shadow ray past the surfaces on it, in
+/// [0, 1]: 0 when an opaque surface blocks it, else the product of what each see-through
+/// surface lets pass (culled back faces and alpha-masked texels 1, alpha blending 1 − α;
+/// see [`crate::material::MaterialTable::shadow_pass`]). Scenes without see-through
+/// materials take the plain any-hit test.
+#[inline]
+fn shadow_visibility(scene: &SceneView<'_>, ray: &Ray) -> f32 {
+    if !scene.materials.any_see_through() {
+        return if scene.geometry.unoccluded(ray) { 1.0 } else { 0.0 };
+    }
+    let mut pass = 1.0f32;
+    let clear = scene.geometry.unoccluded_by(ray, |hit| {
+        let material = scene.geometry.hit_material(hit);
+        if !scene.materials.is_see_through(material) {
+            return true;
+        }
+        pass *= scene.materials.shadow_pass(&scene.geometry.surface(hit), ray.d);
+        !(pass > 0.0)
+    });
+    if clear { pass } else { 0.0 }
 }
 
 /// What the MIS weight of a distance-sampled volume vertex needs when its segment also
@@ -287,11 +310,12 @@ fn equiangular_direct(
     }
     let shadow = spawn_ray_to(p, Vec3::ZERO, ls.wi, q);
     stats.rays += 1;
-    if !scene.geometry.unoccluded(&shadow) {
+    let visible = shadow_visibility(scene, &shadow);
+    if !(visible > 0.0) {
         return SampledSpectrum::ZERO;
     }
     let (d, len) = metric(&shadow);
-    let tr_light = pm.transmittance(shadow.o, d, len, rng).tr;
+    let tr_light = pm.transmittance(shadow.o, d, len, rng).tr * visible;
     let tr_cam = seg.transmittance(pm, t);
     let wo = -seg.d;
     let mut scattered = SampledSpectrum::ZERO;
@@ -492,7 +516,7 @@ pub fn li<const MEDIA: bool>(
             if specular {
                 l += beta * sp.emission / r_u.average();
             } else {
-                let rl = r_l * scene.lights.emitter_pdf(hit.prim, prev_p, &sg);
+                let rl = r_l * scene.lights.emitter_pdf(&hit, scene.geometry, prev_p, &sg);
                 l += beta * sp.emission / (r_u + rl).average();
             }
         }

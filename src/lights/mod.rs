@@ -12,7 +12,7 @@ pub use sphere::{SpherePointSample, sample_sphere, sphere_pdf};
 
 use glam::{Vec2, Vec3};
 
-use crate::accel::{Prim, SceneGeometry, SurfaceGeometry};
+use crate::accel::{Prim, SceneGeometry, SurfaceGeometry, SurfaceHit};
 use crate::geometry::Shape;
 use crate::material::{MaterialTable, NITS_TO_RADIANCE};
 use crate::sampling::{
@@ -64,10 +64,19 @@ pub enum Light {
         /// Spectral intensity on the axis.
         intensity: RgbIlluminantSpectrum,
     },
-    /// An emissive triangle (a primitive index of [`SceneGeometry`]).
+    /// An emissive triangle of [`SceneGeometry`], sampled uniformly by area.
     Triangle {
-        /// Triangle primitive index.
+        /// Instance ([`crate::accel::NO_INSTANCE`]: the world set).
+        inst: u32,
+        /// Triangle index within the world set or the instance's prototype.
         tri: u32,
+    },
+    /// An emissive disc, sampled uniformly by area (concentric mapping).
+    Disc {
+        /// Disc primitive index (world set).
+        prim: u32,
+        /// The disc (world space).
+        disc: crate::geometry::Disc,
     },
     /// An emissive sphere, sampled by the cone it subtends (see [`sample_sphere`]).
     Sphere {
@@ -126,8 +135,14 @@ pub struct LightSample {
 pub struct LightSet {
     lights: Vec<Light>,
     select: Option<Distribution1D>,
-    /// Per primitive: index of its light, or `u32::MAX`.
+    /// Per world-set primitive: index of its light, or `u32::MAX`.
     prim_light: Vec<u32>,
+    /// Per prototype, per triangle: its rank among the prototype's emissive triangles, or
+    /// `u32::MAX` (empty for prototypes without emitters).
+    prototype_emitter: Vec<Vec<u32>>,
+    /// Per instance: the light index of its first emissive triangle, or `u32::MAX` when its
+    /// prototype emits nothing (its emitters follow in rank order).
+    instance_light: Vec<u32>,
     environment: Option<u32>,
     sky: Option<Box<SkyLight>>,
     sky_index: Option<u32>,
@@ -204,6 +219,16 @@ impl LightSet {
                 }
             }
         }
+        // Power of an emitter from its material, area and sides. Emissive textures are not
+        // integrated for the power estimate: the factor alone decides (a texture only
+        // lowers the true power).
+        let emitter_power = |material: u32, area: f32| {
+            let m = materials.get(material);
+            let nits = Vec3::from(m.emissive) * materials.emissive_units.to_nits();
+            let sides = if m.double_sided { 2.0 } else { 1.0 };
+            let p = luminance(nits * NITS_TO_RADIANCE) * area * std::f32::consts::PI * sides;
+            (p > 0.0 && p.is_finite()).then_some(p)
+        };
         let mut prim_light = vec![u32::MAX; geometry.prim_count()];
         for i in 0..geometry.prim_count() as u32 {
             let material = geometry.prim_material(i);
@@ -211,26 +236,56 @@ impl LightSet {
                 continue;
             }
             let (area, light) = match geometry.prim(i) {
-                Prim::Triangle([p0, p1, p2]) => {
-                    (0.5 * (p1 - p0).cross(p2 - p0).length(), Light::Triangle { tri: i })
-                }
+                Prim::Triangle([p0, p1, p2]) => (
+                    0.5 * (p1 - p0).cross(p2 - p0).length(),
+                    Light::Triangle { inst: crate::accel::NO_INSTANCE, tri: i },
+                ),
                 Prim::Shape(Shape::Sphere(s)) => (s.area(), Light::Sphere { prim: i, sphere: *s }),
-                // Other emissive shapes are not sampled: BSDF sampling finds them (they get
-                // full MIS weight since `emitter_pdf` is 0 for them).
+                Prim::Shape(Shape::Disc(d)) => (d.area(), Light::Disc { prim: i, disc: *d }),
+                // Other emissive shapes (planes, height fields; scene-file boxes are meshed)
+                // are not sampled: BSDF sampling finds them (they get full MIS weight since
+                // `emitter_pdf` is 0 for them).
                 Prim::Shape(_) => continue,
             };
-            // Emissive textures are not integrated for the power estimate: the factor alone
-            // decides (a texture only lowers the true power).
-            let m = materials.get(material);
-            let nits = Vec3::from(m.emissive) * materials.emissive_units.to_nits();
-            let sides = if m.double_sided { 2.0 } else { 1.0 };
-            let p = luminance(nits * NITS_TO_RADIANCE) * area * std::f32::consts::PI * sides;
-            if !(p > 0.0) || !p.is_finite() {
-                continue;
-            }
+            let Some(p) = emitter_power(material, area) else { continue };
             prim_light[i as usize] = lights.len() as u32;
             lights.push(light);
             power.push(p);
+        }
+        // Instanced emitters: every instance's emissive triangles are lights of their own
+        // (their world areas and positions differ), indexed per instance by rank.
+        let mut prototype_emitter = vec![Vec::new(); geometry.prototype_count()];
+        let mut emissive_of = vec![Vec::new(); geometry.prototype_count()];
+        for (proto, ranks) in prototype_emitter.iter_mut().enumerate() {
+            let n = geometry.prototype_prim_count(proto as u32);
+            let list: Vec<u32> = (0..n as u32)
+                .filter(|&t| materials.is_emissive(geometry.prototype_material(proto as u32, t)))
+                .collect();
+            if !list.is_empty() {
+                *ranks = vec![u32::MAX; n];
+                for (rank, &t) in list.iter().enumerate() {
+                    ranks[t as usize] = rank as u32;
+                }
+            }
+            emissive_of[proto] = list;
+        }
+        let mut instance_light = vec![u32::MAX; geometry.instance_count()];
+        for (inst, first) in instance_light.iter_mut().enumerate() {
+            let proto = geometry.instance_prototype(inst as u32);
+            let list = &emissive_of[proto as usize];
+            if list.is_empty() {
+                continue;
+            }
+            *first = lights.len() as u32;
+            for &tri in list {
+                let [p0, p1, p2] = geometry.triangle_positions(inst as u32, tri);
+                let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
+                // A zero-power emitter keeps its slot (ranks are dense) with power 0: it is
+                // never selected.
+                let p = emitter_power(geometry.prototype_material(proto, tri), area);
+                lights.push(Light::Triangle { inst: inst as u32, tri });
+                power.push(p.unwrap_or(0.0));
+            }
         }
         let mut environment = None;
         if let Some(bg) = background {
@@ -289,7 +344,18 @@ impl LightSet {
         let select = if lights.is_empty() { None } else { Some(Distribution1D::new(&power)) };
         let has_positional =
             lights.iter().any(|l| matches!(l, Light::Point { .. } | Light::Spot { .. }));
-        Self { lights, select, prim_light, environment, sky, sky_index, sun_index, has_positional }
+        Self {
+            lights,
+            select,
+            prim_light,
+            prototype_emitter,
+            instance_light,
+            environment,
+            sky,
+            sky_index,
+            sun_index,
+            has_positional,
+        }
     }
 
     /// The sky light, if any.
@@ -373,11 +439,14 @@ impl LightSet {
     /// the point `light` on emissive primitive `prim` (selection included; 0 for a
     /// primitive that is not a sampled light).
     #[inline]
-    pub fn emitter_pdf(&self, prim: u32, p_ref: Vec3, light: &SurfaceGeometry) -> f32 {
-        let Some(&li) = self.prim_light.get(prim as usize) else { return 0.0 };
-        if li == u32::MAX {
-            return 0.0;
-        }
+    pub fn emitter_pdf(
+        &self,
+        hit: &SurfaceHit,
+        geometry: &SceneGeometry,
+        p_ref: Vec3,
+        light: &SurfaceGeometry,
+    ) -> f32 {
+        let Some(li) = self.light_of(hit, geometry) else { return 0.0 };
         let pmf = self.selection_pmf(li as usize);
         if let Light::Sphere { sphere, .. } = &self.lights[li as usize] {
             return pmf * sphere_pdf(sphere, p_ref, light.p, light.ng);
@@ -389,6 +458,26 @@ impl LightSet {
             return 0.0;
         }
         pmf * dist2 / (cos * light.area)
+    }
+
+    /// Index of the light a surface hit is on, if it is a sampled emitter.
+    #[inline]
+    fn light_of(&self, hit: &SurfaceHit, geometry: &SceneGeometry) -> Option<u32> {
+        let li = if hit.inst == crate::accel::NO_INSTANCE {
+            *self.prim_light.get(hit.prim as usize)?
+        } else {
+            let first = *self.instance_light.get(hit.inst as usize)?;
+            if first == u32::MAX {
+                return None;
+            }
+            let proto = geometry.instance_prototype(hit.inst);
+            let rank = *self.prototype_emitter.get(proto as usize)?.get(hit.prim as usize)?;
+            if rank == u32::MAX {
+                return None;
+            }
+            first + rank
+        };
+        (li != u32::MAX).then_some(li)
     }
 
     /// Choose a light in proportion to its power: (index, probability).
@@ -483,9 +572,9 @@ impl LightSet {
                     target: ShadowTarget::Point(lp),
                 })
             }
-            Light::Triangle { tri } => {
+            Light::Triangle { inst, tri } => {
                 let b = sample_uniform_triangle(u);
-                let sg = geometry.surface_at(tri, b);
+                let sg = geometry.surface_at(inst, tri, b);
                 let d = sg.p - p;
                 let dist2 = d.length_squared();
                 if !(dist2 > 0.0) {
@@ -536,6 +625,34 @@ impl LightSet {
                     li: le,
                     wi,
                     pdf: pmf * ps.pdf,
+                    delta: false,
+                    target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
+                })
+            }
+            Light::Disc { prim, disc } => {
+                let q = crate::sampling::sample_uniform_disk_concentric(u) * disc.radius;
+                let sg = geometry.shape_surface(prim, Vec3::new(q.x, 0.0, q.y));
+                let d = sg.p - p;
+                let dist2 = d.length_squared();
+                if !(dist2 > 0.0) {
+                    return None;
+                }
+                let wi = d / dist2.sqrt();
+                let cos_light = sg.ng.dot(-wi);
+                if cos_light <= 0.0 && !materials.get(sg.material).double_sided {
+                    return None;
+                }
+                let cos = cos_light.abs();
+                let pdf = pmf * dist2 / (cos * sg.area);
+                if !(cos > 0.0) || !(pdf.is_finite() && pdf > 0.0) {
+                    return None;
+                }
+                let le = materials.emitted_radiance(sg.material, sg.uv, lambda);
+                let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
+                Some(LightSample {
+                    li: le,
+                    wi,
+                    pdf,
                     delta: false,
                     target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
                 })

@@ -39,6 +39,9 @@ pub struct MaterialTable {
     /// Per-material spectra that do not depend on the hit point, upsampled once here
     /// instead of at every hit.
     prepared: Vec<PreparedMaterial>,
+    /// Some material lets shadow rays through part of its surface (see
+    /// [`MaterialTable::shadow_pass`]).
+    any_see_through: bool,
 }
 
 /// The hit-independent spectra of one material.
@@ -50,6 +53,8 @@ struct PreparedMaterial {
     specular_color: RgbAlbedoSpectrum,
     /// Emitted radiance when no emissive texture modulates it.
     emission: Option<RgbIlluminantSpectrum>,
+    /// Shadow rays may pass some of its points: alpha mask or blend, or culled back faces.
+    see_through: bool,
 }
 
 /// What a hit point does to light.
@@ -107,10 +112,12 @@ impl MaterialTable {
                     specular_color: RgbAlbedoSpectrum::new(Vec3::from(m.specular_color)),
                     emission: (emissive && m.emissive_texture.is_none())
                         .then(|| RgbIlluminantSpectrum::new(nits * NITS_TO_RADIANCE)),
+                    see_through: m.alpha_mode != AlphaMode::Opaque || culls_back_face(m),
                 }
             })
-            .collect();
-        Self { materials, textures, emissive_units: units, prepared }
+            .collect::<Vec<_>>();
+        let any_see_through = prepared.iter().any(|p| p.see_through);
+        Self { materials, textures, emissive_units: units, prepared, any_see_through }
     }
 
     /// The material `id` (clamped to the table).
@@ -203,6 +210,42 @@ impl MaterialTable {
         base
     }
 
+    /// True when some material lets shadow rays through part of its surface.
+    #[inline]
+    pub fn any_see_through(&self) -> bool {
+        self.any_see_through
+    }
+
+    /// True when material `id` may let shadow rays through (alpha, culled back faces).
+    #[inline]
+    pub fn is_see_through(&self, id: u32) -> bool {
+        self.prepared.get(id as usize).is_some_and(|p| p.see_through)
+    }
+
+    /// Fraction of a shadow ray (direction `d`) that crosses the surface at `sg` unblocked,
+    /// in [0, 1]: 1 for a culled back face or an alpha-masked-out texel, 1 − α for alpha
+    /// blending, else 0. Camera paths make the same choices stochastically in
+    /// [`MaterialTable::shade`]; a shadow ray takes the expected value, which is unbiased
+    /// and has no variance.
+    #[inline]
+    pub fn shadow_pass(&self, sg: &SurfaceGeometry, d: Vec3) -> f32 {
+        let m = self.get(sg.material);
+        if d.dot(sg.ng) > 0.0 && culls_back_face(m) {
+            return 1.0;
+        }
+        match m.alpha_mode {
+            AlphaMode::Opaque => 0.0,
+            AlphaMode::Mask(cutoff) => {
+                if self.base_color_at(sg).w < cutoff {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            AlphaMode::Blend => (1.0 - self.base_color_at(sg).w).clamp(0.0, 1.0),
+        }
+    }
+
     /// Evaluate the material at a hit seen from direction `wo` (unit, pointing away).
     /// `u_alpha` decides stochastic transparency.
     pub fn shade(
@@ -215,11 +258,9 @@ impl MaterialTable {
         let m = self.get(sg.material);
         let front = wo.dot(sg.ng) >= 0.0;
         // glTF 2.0 §3.9.5 (doubleSided): "When this value is false, back-face culling is
-        // enabled", so a single-sided glTF surface seen from behind is not there (shadow
-        // rays still stop at it: they do not shade). Surfaces that transmit are exempt:
-        // their back faces are where light leaves a closed mesh. OBJ and built-in
-        // materials have no such convention (`cull_back_face` false).
-        if !front && m.cull_back_face && !m.double_sided && m.transmission <= 0.0 {
+        // enabled" (see `culls_back_face`); shadow rays pass such faces too
+        // (`shadow_pass`).
+        if !front && culls_back_face(m) {
             return SurfaceResponse::PassThrough;
         }
         let uv = [sg.uv, sg.uv1];
@@ -333,4 +374,13 @@ impl MaterialTable {
         };
         SurfaceResponse::Scatter(ShadingPoint { bsdf, frame, emission })
     }
+}
+
+/// glTF 2.0 §3.9.5 (doubleSided): a single-sided glTF surface is not there seen from
+/// behind. Surfaces that transmit are exempt: their back faces are where light leaves a
+/// closed mesh. OBJ and built-in materials have no such convention (`cull_back_face`
+/// false).
+#[inline]
+fn culls_back_face(m: &Material) -> bool {
+    m.cull_back_face && !m.double_sided && m.transmission <= 0.0
 }
