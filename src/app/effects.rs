@@ -25,6 +25,8 @@ pub struct Effects {
     pub punctual_lights: usize,
     /// Emissive triangles sampled as area lights.
     pub emissive_triangles: usize,
+    /// Instances of shared meshes traced through the two-level BVH (0: one level).
+    pub instances: usize,
     /// Analytic shapes (spheres, planes, discs, boxes).
     pub shapes: usize,
     /// Emissive spheres sampled as lights.
@@ -63,6 +65,9 @@ impl fmt::Display for Effects {
         }
         if self.punctual_lights > 0 {
             on.push(format!("punctual lights ({})", self.punctual_lights));
+        }
+        if self.instances > 0 {
+            on.push(format!("instancing ({} instances, two-level BVH)", self.instances));
         }
         if self.shapes > 0 {
             on.push(format!("analytic shapes ({})", self.shapes));

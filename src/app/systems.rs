@@ -579,6 +579,7 @@ pub fn finish_build(
             })
             .count(),
         emissive_triangles: lights.0.emissive_triangle_count(),
+        instances: g.instance_count(),
         shapes: g.shape_count(),
         emissive_spheres: lights.0.emissive_sphere_count(),
         background: background.is_some_and(|b| b.0.max_element() > 0.0),

@@ -1,0 +1,149 @@
+//! Instancing: 1000 copies of a 2k-triangle mesh (a "forest" of rotated, scaled UV spheres
+//! on a 32 × 32 grid), stored once under a two-level BVH vs flattened into one BVH of 2 M
+//! triangles: build time, memory and closest-hit / any-hit throughput.
+//!
+//! Run: `cargo bench --bench instancing` (a few samples: the flattened build is seconds).
+//! The memory figures are printed once (bytes from element counts,
+//! `SceneGeometry::memory_bytes`). Results are recorded in the README.
+
+use std::sync::{Arc, LazyLock};
+
+use brume::accel::{Instancing, Placement, SceneGeometry};
+use brume::geometry::Ray;
+use brume::scene::MeshData;
+use divan::{Bencher, counter::ItemsCount};
+use glam::{Mat4, Quat, Vec2, Vec3};
+
+const COPIES: usize = 1000;
+const SPACING: f32 = 3.0;
+
+fn main() {
+    let (i, f) = (&*INSTANCED, &*FLAT);
+    println!(
+        "{} copies of {} triangles: instanced {} bytes ({} stored triangles), flattened {} bytes ({} triangles), {:.0}×",
+        COPIES,
+        MESH.triangle_count(),
+        i.memory_bytes(),
+        i.stored_triangle_count(),
+        f.memory_bytes(),
+        f.stored_triangle_count(),
+        f.memory_bytes() as f64 / i.memory_bytes() as f64
+    );
+    divan::main();
+}
+
+/// A smooth UV sphere of 32 rings × 32 segments (2 048 triangles less the pole slivers).
+fn sphere_mesh() -> MeshData {
+    let (rings, segs) = (32u32, 32u32);
+    let mut positions = Vec::new();
+    for i in 0..=rings {
+        for j in 0..=segs {
+            let th = std::f32::consts::PI * i as f32 / rings as f32;
+            let ph = std::f32::consts::TAU * j as f32 / segs as f32;
+            positions.push(Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()));
+        }
+    }
+    let mut indices = Vec::new();
+    for i in 0..rings {
+        for j in 0..segs {
+            let a = i * (segs + 1) + j;
+            let (b, c, d) = (a + segs + 1, a + segs + 2, a + 1);
+            indices.extend([a, d, c, a, c, b]);
+        }
+    }
+    let n = positions.len();
+    MeshData {
+        name: "tree".into(),
+        normals: positions.clone(),
+        positions,
+        uvs: vec![Vec2::ZERO; n],
+        tangents: vec![],
+        uvs1: vec![],
+        colors: vec![],
+        indices,
+        material: 0,
+    }
+}
+
+static MESH: LazyLock<Arc<MeshData>> = LazyLock::new(|| Arc::new(sphere_mesh()));
+
+fn placements() -> Vec<Placement> {
+    (0..COPIES)
+        .map(|k| {
+            let (x, z) = ((k % 32) as f32, (k / 32) as f32);
+            Placement {
+                mesh: MESH.clone(),
+                transform: Mat4::from_scale_rotation_translation(
+                    Vec3::new(1.0, 1.5 + 0.1 * (k % 5) as f32, 1.0),
+                    Quat::from_rotation_y(k as f32 * 0.37),
+                    Vec3::new(x * SPACING, 1.5, z * SPACING),
+                ),
+            }
+        })
+        .collect()
+}
+
+static INSTANCED: LazyLock<SceneGeometry> =
+    LazyLock::new(|| SceneGeometry::build_with(&placements(), &[], Instancing::Auto));
+static FLAT: LazyLock<SceneGeometry> =
+    LazyLock::new(|| SceneGeometry::build_with(&placements(), &[], Instancing::Never));
+
+/// Incoherent rays from 30 m above random points of the forest towards random points on the
+/// ground (most hit a tree; the rest graze between them).
+static RAYS: LazyLock<Vec<Ray>> = LazyLock::new(|| {
+    let mut s = 0x1234_5678_9abc_def0u64;
+    let mut rnd = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let extent = 32.0 * SPACING;
+    (0..20_000)
+        .map(|_| {
+            let o = Vec3::new(rnd() * extent, 30.0, rnd() * extent);
+            let t = Vec3::new(rnd() * extent, 0.0, rnd() * extent);
+            Ray::new(o, (t - o).normalize())
+        })
+        .collect()
+});
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn build_instanced(b: Bencher) {
+    let p = placements();
+    b.bench(|| SceneGeometry::build_with(&p, &[], Instancing::Auto));
+}
+
+#[divan::bench(sample_count = 2, sample_size = 1)]
+fn build_flattened(b: Bencher) {
+    let p = placements();
+    b.bench(|| SceneGeometry::build_with(&p, &[], Instancing::Never));
+}
+
+#[divan::bench(sample_count = 5)]
+fn closest_hit_instanced(b: Bencher) {
+    let (g, rays) = (&*INSTANCED, &*RAYS);
+    b.counter(ItemsCount::new(rays.len()))
+        .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
+}
+
+#[divan::bench(sample_count = 5)]
+fn closest_hit_flattened(b: Bencher) {
+    let (g, rays) = (&*FLAT, &*RAYS);
+    b.counter(ItemsCount::new(rays.len()))
+        .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
+}
+
+#[divan::bench(sample_count = 5)]
+fn any_hit_instanced(b: Bencher) {
+    let (g, rays) = (&*INSTANCED, &*RAYS);
+    b.counter(ItemsCount::new(rays.len()))
+        .bench(|| rays.iter().filter(|r| g.unoccluded(r)).count());
+}
+
+#[divan::bench(sample_count = 5)]
+fn any_hit_flattened(b: Bencher) {
+    let (g, rays) = (&*FLAT, &*RAYS);
+    b.counter(ItemsCount::new(rays.len()))
+        .bench(|| rays.iter().filter(|r| g.unoccluded(r)).count());
+}
