@@ -454,3 +454,51 @@ fn khronos_texture_transform_test_markers() {
         );
     }
 }
+
+/// KHR_materials_specular textures: the strength texture's alpha multiplies
+/// `specularFactor` (alpha 0 on the left half turns the specular lobe off: a Lambertian
+/// surface), and the colour texture (sRGB) multiplies `specularColorFactor` (red on the
+/// right half: the lobe's F0 colour is red there).
+#[test]
+fn specular_textures_modulate_strength_and_colour() {
+    use brume::bsdf::Bsdf;
+    use brume::material::SurfaceResponse;
+    use brume::spectral::SampledWavelengths;
+    let s = load_ok(&fixture("good/specular_textures.gltf"));
+    let m = material_index(&s, "specular_textures");
+    let mat = &s.materials[m as usize];
+    assert!(mat.specular_texture.is_some(), "specularTexture read");
+    assert!(mat.specular_color_texture.is_some(), "specularColorTexture read");
+    let t = table(&s);
+    // Hero wavelength with rotations: 0.3 puts one of the four in 420–500 nm and one above
+    // 610 nm (asserted below).
+    let lambda = SampledWavelengths::sample_visible(0.3);
+    let shade = |u: f32| match t.shade(
+        &point(m, Vec2::new(u, 0.5), Vec2::ZERO, Vec4::ONE),
+        Vec3::Y,
+        &lambda,
+        0.0,
+    ) {
+        SurfaceResponse::Scatter(sp) => sp.bsdf,
+        other => panic!("expected a scattering surface, got {other:?}"),
+    };
+    assert!(matches!(shade(0.25), Bsdf::Diffuse(_)), "strength alpha 0: no specular lobe");
+    let Bsdf::MetalRough(b) = shade(0.75) else { panic!("strength alpha 1: a specular lobe") };
+    assert_eq!(b.specular, 1.0);
+    // Red F0: the reflectance spectrum of sRGB red is high at long wavelengths and near 0 in
+    // the blue-green (the RGB → spectrum upsampling is smooth, so 0.2 / 0.7 leave room; below
+    // ~400 nm the sigmoid upsampling of saturated red rises again, so the band starts at 420).
+    for i in 0..4 {
+        let (l, v) = (lambda.lambda(i), b.specular_color.0[i]);
+        if (420.0..500.0).contains(&l) {
+            assert!(v < 0.2, "specular colour {v} at {l} nm should be dark (red texel)");
+        } else if l > 610.0 {
+            assert!(v > 0.7, "specular colour {v} at {l} nm should be bright (red texel)");
+        }
+    }
+    let ls: Vec<f32> = (0..4).map(|i| lambda.lambda(i)).collect();
+    assert!(
+        ls.iter().any(|l| (420.0..500.0).contains(l)) && ls.iter().any(|&l| l > 610.0),
+        "{ls:?}"
+    );
+}

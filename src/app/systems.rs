@@ -588,6 +588,8 @@ pub fn finish_build(
                 || m.metallic_roughness_texture.is_some()
                 || m.normal_texture.is_some()
                 || m.emissive_texture.is_some()
+                || m.specular_texture.is_some()
+                || m.specular_color_texture.is_some()
         }),
         normal_maps: used_mats().any(|m| m.normal_texture.is_some()),
         alpha: used_mats().any(|m| m.alpha_mode != AlphaMode::Opaque),

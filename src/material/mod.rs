@@ -96,6 +96,8 @@ impl MaterialTable {
                 &mut m.metallic_roughness_texture,
                 &mut m.normal_texture,
                 &mut m.emissive_texture,
+                &mut m.specular_texture,
+                &mut m.specular_color_texture,
             ] {
                 if slot.is_some_and(|t| t.texture >= n) {
                     *slot = None;
@@ -319,11 +321,21 @@ impl MaterialTable {
             metallic *= t.z;
         }
         let base_spec = RgbAlbedoSpectrum::new(rgb).sample(lambda);
-        // Upsampled at Build; sampled only by the branches with a specular lobe.
-        let specular_color = || {
-            self.prepared[(sg.material as usize).min(self.prepared.len() - 1)]
+        // KHR_materials_specular: the strength texture's alpha multiplies the factor.
+        let specular = match self.tex(m.specular_texture, uv) {
+            Some(t) => m.specular_factor * t.w,
+            None => m.specular_factor,
+        }
+        .clamp(0.0, 1.0);
+        // Upsampled at Build unless a colour texture varies it; sampled only by the
+        // branches with a specular lobe.
+        let specular_color = || match self.tex(m.specular_color_texture, uv) {
+            Some(t) => {
+                RgbAlbedoSpectrum::new(Vec3::from(m.specular_color) * t.truncate()).sample(lambda)
+            }
+            None => self.prepared[(sg.material as usize).min(self.prepared.len() - 1)]
                 .specular_color
-                .sample(lambda)
+                .sample(lambda),
         };
         let transmission = m.transmission.clamp(0.0, 1.0) * (1.0 - metallic.clamp(0.0, 1.0));
         let bsdf = if transmission > 0.0 {
@@ -345,7 +357,7 @@ impl MaterialTable {
                         base_color: base_spec,
                         metallic: (metallic.clamp(0.0, 1.0) / (1.0 - transmission)).min(1.0),
                         alpha: roughness * roughness,
-                        specular: m.specular_factor.clamp(0.0, 1.0),
+                        specular,
                         specular_color: specular_color(),
                         ior: m.ior,
                     },
@@ -353,7 +365,7 @@ impl MaterialTable {
                     weight: transmission,
                 })
             }
-        } else if metallic <= 0.0 && m.specular_factor <= 0.0 {
+        } else if metallic <= 0.0 && specular <= 0.0 {
             // Blender exports "Specular IOR level 0" this way: a pure Lambertian surface.
             Bsdf::Diffuse(DiffuseBsdf { reflectance: base_spec })
         } else {
@@ -362,7 +374,7 @@ impl MaterialTable {
                 base_color: base_spec,
                 metallic: metallic.clamp(0.0, 1.0),
                 alpha: roughness * roughness,
-                specular: m.specular_factor.clamp(0.0, 1.0),
+                specular,
                 specular_color: specular_color(),
                 ior: m.ior,
             })

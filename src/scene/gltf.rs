@@ -718,6 +718,28 @@ impl<'a> Loader<'a> {
             if let Some(s) = m.specular() {
                 mat.specular_factor = s.specular_factor();
                 mat.specular_color = s.specular_color_factor();
+                // KHR_materials_specular: strength in the alpha channel (linear), F0 colour
+                // in RGB (sRGB-encoded).
+                if let Some(t) = s.specular_texture() {
+                    let uv = SlotUv::new(t.tex_coord(), t.texture_transform());
+                    mat.specular_texture = self.texture_slot(
+                        images,
+                        t.texture(),
+                        uv,
+                        false,
+                        &format!("{name}: specular"),
+                    );
+                }
+                if let Some(t) = s.specular_color_texture() {
+                    let uv = SlotUv::new(t.tex_coord(), t.texture_transform());
+                    mat.specular_color_texture = self.texture_slot(
+                        images,
+                        t.texture(),
+                        uv,
+                        true,
+                        &format!("{name}: specularColor"),
+                    );
+                }
             }
             mat.ior = m.ior().unwrap_or(1.5);
             mat.transmission = m.transmission().map(|t| t.transmission_factor()).unwrap_or(0.0);
@@ -1438,6 +1460,10 @@ fn material_textures<'a>(m: &gltf::Material<'a>) -> Vec<gltf::Texture<'a>> {
     }
     if let Some(t) = m.emissive_texture() {
         v.push(t.texture());
+    }
+    if let Some(s) = m.specular() {
+        v.extend(s.specular_texture().map(|t| t.texture()));
+        v.extend(s.specular_color_texture().map(|t| t.texture()));
     }
     v
 }

@@ -215,6 +215,12 @@ pub struct Material {
     pub emissive: [f32; 3],
     /// Emissive texture (sRGB-decoded), multiplied with `emissive`.
     pub emissive_texture: Option<TextureRef>,
+    /// KHR_materials_specular strength texture (alpha channel, linear; multiplies
+    /// `specular_factor`).
+    pub specular_texture: Option<TextureRef>,
+    /// KHR_materials_specular F0 colour texture (RGB, sRGB-decoded to linear; multiplies
+    /// `specular_color`).
+    pub specular_color_texture: Option<TextureRef>,
     /// How the file meant `emissive` (nits, or Blender's radiometric strength); the
     /// renderer turns it into nits, unless `--emissive-units` overrides it.
     pub emissive_units: EmissiveUnits,
@@ -267,6 +273,8 @@ impl Default for Material {
             normal_scale: 1.0,
             emissive: [0.0; 3],
             emissive_texture: None,
+            specular_texture: None,
+            specular_color_texture: None,
             emissive_units: EmissiveUnits::Nits,
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
@@ -874,6 +882,8 @@ impl LoadedScene {
                 &mut m.metallic_roughness_texture,
                 &mut m.normal_texture,
                 &mut m.emissive_texture,
+                &mut m.specular_texture,
+                &mut m.specular_color_texture,
             ] {
                 if let Some(t) = slot {
                     t.texture += tex_base;
