@@ -204,3 +204,102 @@ fn srtm_tile_and_png_load() {
             .expect_err("missing file");
     assert!(e.to_string().contains("missing.hgt"), "error names the file: {e}");
 }
+
+/// A rotated, translated field (a rigid frame) agrees with brute force over its cell
+/// triangles carried into world space, and rays spawned off it never re-hit their triangle
+/// at sizes from 1e-3 to 1e6 m.
+#[test]
+fn rotated_heightfield_matches_brute_force_and_does_not_rehit() {
+    use brume::geometry::{RigidFrame, Shape};
+    let mut state = 0x5eed_u64;
+    let mut rnd = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    for exp in [-3, 0, 3, 6] {
+        let s = 10f32.powi(exp);
+        let rot =
+            glam::Mat3::from_quat(glam::Quat::from_euler(glam::EulerRot::XYZ, 0.5, 1.2, -0.7));
+        let frame = RigidFrame::new(Vec3::new(0.3, -2.0, 1.1) * s, rot);
+        let local = bumpy(17, s);
+        let hf = local.clone().with_frame(frame).expect("finite frame");
+        let shape = Shape::HeightField(Arc::new(hf));
+        let (lo, hi) = shape.bounds().expect("bounded");
+        let (nx, nz) = local.resolution();
+        let world_tris: Vec<[Vec3; 3]> = (0..nz - 1)
+            .flat_map(|j| (0..nx - 1).map(move |i| (i, j)))
+            .flat_map(|(i, j)| local.cell_triangles(i, j))
+            .map(|t| t.map(|p| frame.origin + rot * p))
+            .collect();
+        for t in &world_tris {
+            for p in t {
+                assert!(p.cmpge(lo).all() && p.cmple(hi).all(), "scale {s}: bounds miss {p}");
+            }
+        }
+        let up = rot * Vec3::Y;
+        let (mut agree, mut hits, n) = (0, 0, 2000);
+        for _ in 0..n {
+            let aim = frame.origin + rot * (Vec3::new(rnd() - 0.5, 0.0, rnd() - 0.5) * s);
+            let o = aim + (up + (Vec3::new(rnd(), rnd(), rnd()) - 0.5) * 0.8) * s;
+            let d = (aim - o).normalize();
+            let got = shape.intersect(o, d, f32::INFINITY).map(|h| h.t);
+            let r = ShearedRay::new(o, d);
+            let mut want: Option<f32> = None;
+            for [a, b, c] in &world_tris {
+                if let Some(h) = r.intersect(*a, *b, *c, want.unwrap_or(f32::INFINITY)) {
+                    want = Some(h.t);
+                }
+            }
+            match (got, want) {
+                // The field is tested in its own space, the brute force in world space: the
+                // same surface up to the rotation's rounding (~1e-7 relative).
+                (Some(a), Some(b)) if (a - b).abs() <= 1e-4 * b.max(s) => agree += 1,
+                (None, None) => agree += 1,
+                _ => {}
+            }
+            if let Some(h) = shape.intersect(o, d, f32::INFINITY) {
+                hits += 1;
+                let sg = shape.surface(h.local);
+                assert!(sg.n.dot(up) > 0.0, "scale {s}: normal {:?} faces the frame's +Y", sg.n);
+                let w = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize();
+                let r2 = spawn_ray(sg.p, sg.p_error, sg.n, w);
+                if let Some(h2) = shape.intersect(r2.o, r2.d, f32::INFINITY) {
+                    assert_ne!(
+                        h2.local.z.to_bits(),
+                        h.local.z.to_bits(),
+                        "scale {s}: re-hit its own triangle at t = {}",
+                        h2.t
+                    );
+                }
+            }
+        }
+        assert!(hits > n / 2, "scale {s}: {hits} hits");
+        // Rays through shared edges may resolve to either neighbour under different
+        // rounding, and grazing rays at the silhouette may flip: at most 0.5 %.
+        assert!(agree >= n - n / 200, "scale {s}: {agree} of {n} agree with brute force");
+    }
+}
+
+/// A scene-file style height field with a rotation is placed by its rigid frame (it was
+/// rejected before): the BVH finds it where the rotated grid is.
+#[test]
+fn rotated_heightfield_instance_in_scene() {
+    let map = Arc::new(HeightMap { nx: 3, nz: 3, samples: vec![0.0; 9], voids_filled: 0 });
+    let inst = ShapeInstance {
+        kind: ShapeKind::HeightField { map, size: Vec2::splat(2.0), height_scale: 1.0 },
+        // Tilted 90° about X: the flat field becomes a vertical wall in the XY plane at z = 5.
+        transform: Mat4::from_translation(Vec3::new(0.0, 0.0, 5.0))
+            * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
+        material: 0,
+        uv_scale: 1.0,
+        name: "wall".into(),
+    };
+    let g = SceneGeometry::build_scene(&[], &[inst]);
+    let h = g.intersect(&Ray::new(Vec3::new(0.2, 0.3, 0.0), Vec3::Z)).expect("hits the wall");
+    assert!((h.t - 5.0).abs() < 1e-4, "t = {}", h.t);
+    let sg = g.surface(&h);
+    assert!(sg.ng.z.abs() > 0.999, "wall normal {:?}", sg.ng);
+    assert!(g.intersect(&Ray::new(Vec3::new(0.2, 3.0, 0.0), Vec3::Z)).is_none(), "above the wall");
+}

@@ -180,12 +180,18 @@ pub fn shape_from_instance(inst: &ShapeInstance) -> Shape {
             Shape::Cuboid(Cuboid { frame, half: 0.5 * size * scale, uv_scale })
         }
         ShapeKind::HeightField { ref map, size, height_scale } => {
-            // Axis-aligned: the rotation is ignored (the scene file rejects one).
             let world = size * Vec2::new(scale.x, scale.z);
             let k = height_scale * scale.y;
-            let heights = map.samples.iter().map(|&h| h * k + origin.y).collect();
-            let corner = Vec2::new(origin.x, origin.z) - 0.5 * world;
-            match HeightField::new(map.nx, map.nz, heights, corner, world, uv_scale) {
+            // Unrotated: the grid is built in world space (no ray transform per test). Rotated:
+            // built about the local origin and placed by the rigid frame.
+            let rotated = !Mat3::from_quat(rot).abs_diff_eq(Mat3::IDENTITY, 1e-7);
+            let (lift, centre) =
+                if rotated { (0.0, Vec2::ZERO) } else { (origin.y, Vec2::new(origin.x, origin.z)) };
+            let heights = map.samples.iter().map(|&h| h * k + lift).collect();
+            let corner = centre - 0.5 * world;
+            let hf = HeightField::new(map.nx, map.nz, heights, corner, world, uv_scale)
+                .and_then(|hf| if rotated { hf.with_frame(frame) } else { Some(hf) });
+            match hf {
                 Some(hf) => Shape::HeightField(Arc::new(hf)),
                 // An unusable grid becomes a zero-size sphere, dropped as degenerate.
                 None => Shape::Sphere(Sphere { frame, radius: 0.0, uv_scale }),

@@ -3,8 +3,9 @@
 //! 2008, "Maximum Mipmaps for Fast, Accurate, and Scalable Dynamic Height Field Rendering")
 //! in front-to-back order.
 //!
-//! The grid is axis-aligned in world space (translation and scale only), so the ray needs no
-//! transform, the cells' triangles go through the same watertight test as mesh triangles
+//! The grid is axis-aligned in its own space, which is world space (translation and scale
+//! only: the ray needs no transform) or a rigid frame (a rotated field: the ray is rotated
+//! into the frame, which keeps `t`). The cells' triangles go through the same watertight test as mesh triangles
 //! (Woop et al. 2013) with vertex coordinates computed by one function of the grid index —
 //! neighbouring cells share bit-identical edges and no ray slips between them — and hit
 //! points get the same barycentric error bound (PBR 4e §6.8.5) as triangles.
@@ -14,7 +15,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::shape::{ShapeHit, ShapeSurface};
+use super::shape::{RigidFrame, ShapeHit, ShapeSurface};
 use super::triangle::{ShearedRay, barycentric_point_error};
 
 /// One level of the min/max quadtree: `w × h` nodes, each the (min, max) height of the
@@ -42,6 +43,8 @@ pub struct HeightField {
     levels: Vec<Level>,
     /// Texture repeats over the field.
     uv_scale: f32,
+    /// Local → world rigid frame of a rotated field (`None`: the grid is in world space).
+    frame: Option<RigidFrame>,
 }
 
 impl HeightField {
@@ -66,7 +69,8 @@ impl HeightField {
             return None;
         }
         let spacing = size / Vec2::new((nx - 1) as f32, (nz - 1) as f32);
-        let mut hf = Self { nx, nz, origin, spacing, heights, levels: Vec::new(), uv_scale };
+        let mut hf =
+            Self { nx, nz, origin, spacing, heights, levels: Vec::new(), uv_scale, frame: None };
         hf.build_levels();
         Some(hf)
     }
@@ -142,8 +146,33 @@ impl HeightField {
         [[v00, v11, v10], [v00, v01, v11]]
     }
 
-    /// World bounds (min, max).
+    /// Place the field (built in its local space) with a rigid local → world frame. `None`
+    /// when the frame is not finite.
+    pub fn with_frame(mut self, frame: RigidFrame) -> Option<Self> {
+        if !(frame.origin.is_finite() && frame.rot.is_finite()) {
+            return None;
+        }
+        self.frame = Some(frame);
+        Some(self)
+    }
+
+    /// World bounds (min, max): the local box, or for a rotated field the world box of the
+    /// local box's corners, padded by the rotation's rounding.
     pub fn bounds(&self) -> (Vec3, Vec3) {
+        let (lo, hi) = self.local_bounds();
+        let Some(f) = self.frame else { return (lo, hi) };
+        let (mut a, mut b) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for c in 0..8 {
+            let corner = Vec3::select(glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0), hi, lo);
+            let (p, err) = f.to_world_point(corner);
+            a = a.min(p - err);
+            b = b.max(p + err);
+        }
+        (a, b)
+    }
+
+    /// Bounds (min, max) in the field's own space.
+    fn local_bounds(&self) -> (Vec3, Vec3) {
         let top = self.levels.last().expect("levels").min_max[0];
         let a = self.vertex(0, 0);
         let b = self.vertex(self.nx - 1, self.nz - 1);
@@ -169,7 +198,17 @@ impl HeightField {
     /// Closest hit with `0 < t < t_max` along `o + t d` (world space). The hit's `local`
     /// packs (b₁, b₂, cell code as f32 bits) for [`HeightField::surface`]; codes are below
     /// 2³¹, so their bit patterns are finite floats and survive copies.
-    pub fn intersect(&self, o: Vec3, d: Vec3, mut t_max: f32) -> Option<ShapeHit> {
+    #[inline]
+    pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<ShapeHit> {
+        match &self.frame {
+            None => self.intersect_local(o, d, t_max),
+            // A rotation keeps lengths, so `t` is the same in both spaces.
+            Some(f) => self.intersect_local(f.to_local_point(o), f.to_local_vector(d), t_max),
+        }
+    }
+
+    /// [`HeightField::intersect`] in the field's own space.
+    fn intersect_local(&self, o: Vec3, d: Vec3, mut t_max: f32) -> Option<ShapeHit> {
         let sheared = ShearedRay::new(o, d);
         let inv = Vec3::ONE / d;
         let top = self.levels.len() - 1;
@@ -293,8 +332,24 @@ impl HeightField {
 
     /// World surface at a hit (`local` as packed by [`HeightField::intersect`]): the hit
     /// triangle's normal as geometric normal, bilinearly interpolated vertex normals for
-    /// shading, UVs over the whole field.
+    /// shading, UVs over the whole field. A rotated field's point adds the frame's rounding
+    /// bound (PBR 4e §6.8.3) to the barycentric one.
     pub fn surface(&self, local: Vec3) -> ShapeSurface {
+        let s = self.surface_local(local);
+        let Some(f) = &self.frame else { return s };
+        let (p, err) = f.to_world_point(s.p);
+        ShapeSurface {
+            p,
+            p_error: f.rot_abs() * s.p_error + err,
+            n: f.to_world_vector(s.n).normalize_or(s.n),
+            ns: f.to_world_vector(s.ns).normalize_or(s.ns),
+            uv: s.uv,
+            dpdu: f.to_world_vector(s.dpdu),
+        }
+    }
+
+    /// [`HeightField::surface`] in the field's own space.
+    fn surface_local(&self, local: Vec3) -> ShapeSurface {
         let (i, j, k) = self.decode(local.z.to_bits());
         let [v0, v1, v2] = self.cell_triangles(i, j)[k];
         let b = [1.0 - local.x - local.y, local.x, local.y];

@@ -60,6 +60,12 @@ impl RigidFrame {
         self.rot * v
     }
 
+    /// |R|: the rotation with absolute entries (carries error bounds through it).
+    #[inline]
+    pub fn rot_abs(&self) -> Mat3 {
+        Mat3::from_cols(self.rot.x_axis.abs(), self.rot.y_axis.abs(), self.rot.z_axis.abs())
+    }
+
     /// Local → world point, with the absolute error bound of the rounding of the transform
     /// applied to an exact local point (PBR 4e §6.8.3, eq. 6.30: γ₃ (|M| |p| + |t|)).
     #[inline]
