@@ -4,7 +4,9 @@
 # pixel in the linear EXR. Prints a table of what happened to each file, and under each
 # file the features `brume info` finds in it (extensions, texture transforms, UV sets,
 # vertex colours, instancing, cameras, lights, emission units...). `brume info` failing on
-# a file that renders is a failure too.
+# a file that renders is a failure too. Files whose `brume info` reports instancing, or whose
+# nodes share meshes, are rendered a second time with `--instancing on` (every shared mesh
+# through the two-level BVH) and must pass the same pixel check.
 set -uo pipefail
 root=${1:?usage: conformance.sh ASSET_DIR}
 bin=${BRUME_BIN:-target/release/brume}
@@ -22,8 +24,19 @@ while IFS= read -r -d '' f; do
     if ! "$bin" info "$f" >"$out/info.txt" 2>&1; then
       echo "FAIL (info)        $f"; sed 's/^/    /' "$out/info.txt"; fail=$((fail+1)); continue
     fi
-    echo "ok                 $f"; ok=$((ok+1))
-    grep -E '^(features of|extensions|emissive units)' "$out/info.txt" | sed 's/^/    /'
+    if grep -qE '^meshes: ([0-9]+) placements of ([0-9]+) meshes' "$out/info.txt" &&
+       awk '/^meshes: /{ exit !($2 > $5) }' "$out/info.txt"; then
+      if ! timeout 300 "$bin" render "$f" --width 32 --height 24 --spp 2 -q --instancing on \
+            -o "$out/inst.png" --exr "$out/inst.exr" >"$log" 2>&1 ||
+         ! "$bin" stats "$out/inst.exr" --require-finite >>"$log" 2>&1; then
+        echo "FAIL (instanced)   $f"; sed 's/^/    /' "$log"; fail=$((fail+1)); continue
+      fi
+      echo "ok (+ instanced)   $f"
+    else
+      echo "ok                 $f"
+    fi
+    ok=$((ok+1))
+    grep -E '^(features of|extensions|emissive units|instancing)' "$out/info.txt" | sed 's/^/    /'
   else
     rc=$?
     if grep -q "panicked" "$log" || [ $rc -gt 1 ]; then
