@@ -873,7 +873,16 @@ impl LoadedScene {
 
     /// Merge `other` into `self`, applying `transform` to all its placements, lights and
     /// cameras, and rebasing material and texture indices.
-    pub fn append(&mut self, mut other: LoadedScene, transform: Mat4) {
+    pub fn append(&mut self, other: LoadedScene, transform: Mat4) {
+        let placeable = self.absorb(other);
+        self.place(&placeable, transform);
+    }
+
+    /// Take `other`'s materials, textures, sky, sun and diagnostics into `self`, and return
+    /// the rest (meshes, shapes, lights, cameras, media: untransformed) with its material
+    /// and texture indices rebased onto `self`, ready for [`LoadedScene::place`] any number
+    /// of times. Placing it twice shares every mesh (`Arc`), so the copies are instances.
+    pub fn absorb(&mut self, mut other: LoadedScene) -> LoadedScene {
         let mat_base = self.materials.len() as u32;
         let tex_base = self.textures.len() as u32;
         for m in &mut other.materials {
@@ -891,11 +900,10 @@ impl LoadedScene {
             }
         }
         // Rebase each shared mesh once, so instances keep sharing one `Arc`.
-        let mut rebased: std::collections::HashMap<*const MeshData, Arc<MeshData>> =
-            std::collections::HashMap::new();
-        for inst in &mut other.meshes {
-            inst.transform = transform * inst.transform;
-            if mat_base != 0 {
+        if mat_base != 0 {
+            let mut rebased: std::collections::HashMap<*const MeshData, Arc<MeshData>> =
+                std::collections::HashMap::new();
+            for inst in &mut other.meshes {
                 let m = rebased.entry(Arc::as_ptr(&inst.mesh)).or_insert_with(|| {
                     let mut mesh = (*inst.mesh).clone();
                     mesh.material += mat_base;
@@ -903,40 +911,19 @@ impl LoadedScene {
                 });
                 inst.mesh = m.clone();
             }
-        }
-        for sh in &mut other.shapes {
-            sh.transform = transform * sh.transform;
-            sh.material += mat_base;
-        }
-        for l in &mut other.lights {
-            l.position = transform.transform_point3(l.position);
-            l.direction = transform.transform_vector3(l.direction).normalize_or(l.direction);
-        }
-        for c in &mut other.cameras {
-            c.transform = transform * c.transform;
-        }
-        for m in &mut other.media {
-            match &mut m.bounds {
-                BoundsDesc::Infinite => {}
-                BoundsDesc::Box { transform: t } | BoundsDesc::Mesh { transform: t, .. } => {
-                    *t = transform * *t;
-                }
+            for sh in &mut other.shapes {
+                sh.material += mat_base;
             }
         }
-        self.media.extend(other.media);
         if self.sky.is_none() {
-            self.sky = other.sky;
+            self.sky = other.sky.take();
         }
         if self.sun.is_none() {
-            self.sun = other.sun;
+            self.sun = other.sun.take();
         }
-        self.meshes.extend(other.meshes);
-        self.shapes.extend(other.shapes);
-        self.materials.extend(other.materials);
-        self.textures.extend(other.textures);
-        self.lights.extend(other.lights);
-        self.cameras.extend(other.cameras);
-        let i = other.info;
+        self.materials.append(&mut other.materials);
+        self.textures.append(&mut other.textures);
+        let i = std::mem::take(&mut other.info);
         self.info.sources.extend(i.sources);
         if self.info.generator.is_none() {
             self.info.generator = i.generator;
@@ -949,5 +936,44 @@ impl LoadedScene {
         }
         self.info.emissive_units.extend(i.emissive_units);
         self.info.features.extend(i.features);
+        other
+    }
+
+    /// Place a scene returned by [`LoadedScene::absorb`] (its indices already refer to
+    /// `self`) with `transform` applied to its placements, lights, cameras and media.
+    pub fn place(&mut self, placeable: &LoadedScene, transform: Mat4) {
+        self.meshes.extend(
+            placeable
+                .meshes
+                .iter()
+                .map(|inst| MeshInstance { transform: transform * inst.transform, ..inst.clone() }),
+        );
+        self.shapes.extend(
+            placeable
+                .shapes
+                .iter()
+                .map(|sh| ShapeInstance { transform: transform * sh.transform, ..sh.clone() }),
+        );
+        self.lights.extend(placeable.lights.iter().map(|l| Light {
+            position: transform.transform_point3(l.position),
+            direction: transform.transform_vector3(l.direction).normalize_or(l.direction),
+            ..l.clone()
+        }));
+        self.cameras.extend(
+            placeable
+                .cameras
+                .iter()
+                .map(|c| CameraDesc { transform: transform * c.transform, ..c.clone() }),
+        );
+        self.media.extend(placeable.media.iter().map(|m| {
+            let mut m = m.clone();
+            match &mut m.bounds {
+                BoundsDesc::Infinite => {}
+                BoundsDesc::Box { transform: t } | BoundsDesc::Mesh { transform: t, .. } => {
+                    *t = transform * *t;
+                }
+            }
+            m
+        }));
     }
 }
