@@ -1,6 +1,7 @@
 //! Instancing: 1000 copies of a 2k-triangle mesh (a "forest" of rotated, scaled UV spheres
 //! on a 32 × 32 grid), stored once under a two-level BVH vs flattened into one BVH of 2 M
-//! triangles: build time, memory and closest-hit / any-hit throughput.
+//! triangles: build time, memory and closest-hit / any-hit throughput; and 1000 copies of a
+//! 12-triangle box both ways (does instancing pay for small meshes?).
 //!
 //! Run: `cargo bench --bench instancing` (a few samples: the flattened build is seconds).
 //! The memory figures are printed once (bytes from element counts,
@@ -67,12 +68,20 @@ fn sphere_mesh() -> MeshData {
 
 static MESH: LazyLock<Arc<MeshData>> = LazyLock::new(|| Arc::new(sphere_mesh()));
 
+/// A 12-triangle box: does instancing pay for meshes this small?
+static BOX: LazyLock<Arc<MeshData>> =
+    LazyLock::new(|| Arc::new(brume::scene::primitives::box_mesh(Vec3::new(1.5, 3.0, 1.5))));
+
 fn placements() -> Vec<Placement> {
+    placements_of(&MESH)
+}
+
+fn placements_of(mesh: &Arc<MeshData>) -> Vec<Placement> {
     (0..COPIES)
         .map(|k| {
             let (x, z) = ((k % 32) as f32, (k / 32) as f32);
             Placement {
-                mesh: MESH.clone(),
+                mesh: mesh.clone(),
                 transform: Mat4::from_scale_rotation_translation(
                     Vec3::new(1.0, 1.5 + 0.1 * (k % 5) as f32, 1.0),
                     Quat::from_rotation_y(k as f32 * 0.37),
@@ -84,9 +93,13 @@ fn placements() -> Vec<Placement> {
 }
 
 static INSTANCED: LazyLock<SceneGeometry> =
-    LazyLock::new(|| SceneGeometry::build_with(&placements(), &[], Instancing::Auto));
+    LazyLock::new(|| SceneGeometry::build_with(&placements(), &[], Instancing::On));
 static FLAT: LazyLock<SceneGeometry> =
-    LazyLock::new(|| SceneGeometry::build_with(&placements(), &[], Instancing::Never));
+    LazyLock::new(|| SceneGeometry::build_with(&placements(), &[], Instancing::Off));
+static BOX_INSTANCED: LazyLock<SceneGeometry> =
+    LazyLock::new(|| SceneGeometry::build_with(&placements_of(&BOX), &[], Instancing::On));
+static BOX_FLAT: LazyLock<SceneGeometry> =
+    LazyLock::new(|| SceneGeometry::build_with(&placements_of(&BOX), &[], Instancing::Off));
 
 /// Incoherent rays from 30 m above random points of the forest towards random points on the
 /// ground (most hit a tree; the rest graze between them).
@@ -111,13 +124,13 @@ static RAYS: LazyLock<Vec<Ray>> = LazyLock::new(|| {
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn build_instanced(b: Bencher) {
     let p = placements();
-    b.bench(|| SceneGeometry::build_with(&p, &[], Instancing::Auto));
+    b.bench(|| SceneGeometry::build_with(&p, &[], Instancing::On));
 }
 
 #[divan::bench(sample_count = 2, sample_size = 1)]
 fn build_flattened(b: Bencher) {
     let p = placements();
-    b.bench(|| SceneGeometry::build_with(&p, &[], Instancing::Never));
+    b.bench(|| SceneGeometry::build_with(&p, &[], Instancing::Off));
 }
 
 #[divan::bench(sample_count = 5)]
@@ -146,4 +159,18 @@ fn any_hit_flattened(b: Bencher) {
     let (g, rays) = (&*FLAT, &*RAYS);
     b.counter(ItemsCount::new(rays.len()))
         .bench(|| rays.iter().filter(|r| g.unoccluded(r)).count());
+}
+
+#[divan::bench(sample_count = 5)]
+fn closest_hit_boxes_instanced(b: Bencher) {
+    let (g, rays) = (&*BOX_INSTANCED, &*RAYS);
+    b.counter(ItemsCount::new(rays.len()))
+        .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
+}
+
+#[divan::bench(sample_count = 5)]
+fn closest_hit_boxes_flattened(b: Bencher) {
+    let (g, rays) = (&*BOX_FLAT, &*RAYS);
+    b.counter(ItemsCount::new(rays.len()))
+        .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
 }

@@ -50,9 +50,10 @@ pub struct RenderArgs {
     /// sampling alone; for comparisons).
     #[arg(long = "no-equiangular")]
     pub no_equiangular: bool,
-    /// Meshes placed more than once (glTF nodes sharing a mesh, EXT_mesh_gpu_instancing):
-    /// `auto` stores each once and instances it when it has at least 64 triangles, `on`
-    /// instances every shared mesh, `off` flattens every copy into world space.
+    /// Meshes placed more than once (glTF nodes sharing a mesh, EXT_mesh_gpu_instancing,
+    /// scene-file assets placed twice): `on` (default) stores each once and instances it
+    /// through a two-level BVH; `off` flattens every copy into one BVH (faster where many
+    /// copies overlap).
     #[arg(long)]
     pub instancing: Option<String>,
     /// Tone map for the PNG: clamp, reinhard (or reinhard:WHITE), aces, khronos-neutral.

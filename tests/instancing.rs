@@ -69,8 +69,8 @@ fn thousand_instances_store_one_mesh() {
     assert!(tris >= 960, "test mesh has {tris} triangles");
     let one = SceneGeometry::build(&grid_placements(&mesh, 1, 3.0));
     let placements = grid_placements(&mesh, 1000, 3.0);
-    let inst = SceneGeometry::build_with(&placements, &[], Instancing::Auto);
-    let flat = SceneGeometry::build_with(&placements, &[], Instancing::Never);
+    let inst = SceneGeometry::build_with(&placements, &[], Instancing::On);
+    let flat = SceneGeometry::build_with(&placements, &[], Instancing::Off);
 
     assert_eq!(inst.instance_count(), 1000);
     assert_eq!(inst.prototype_count(), 1);
@@ -93,23 +93,21 @@ fn thousand_instances_store_one_mesh() {
     assert!(m_flat > 900 * m_one, "flattened {m_flat} B: about 1000 copies of {m_one} B");
 }
 
-/// The default rule flattens small shared meshes (cheaper than a transform per ray) and
-/// instances large ones; `Always` and `Never` force either.
+/// `On` instances every mesh placed at least twice, however small, and never a mesh placed
+/// once; `Off` instances nothing.
 #[test]
-fn auto_rule_instances_only_meshes_worth_it() {
+fn instancing_modes() {
     let small = Arc::new(MeshData { material: 0, ..brume::scene::primitives::box_mesh(Vec3::ONE) });
     let big = Arc::new(flat_sphere(1.0, 8, 16, 0));
-    assert!(small.triangle_count() < brume::accel::AUTO_MIN_TRIANGLES);
-    assert!(big.triangle_count() >= brume::accel::AUTO_MIN_TRIANGLES);
     let mut placements = grid_placements(&small, 4, 3.0);
     placements.extend(grid_placements(&big, 3, 3.0));
-    // A mesh placed once is never instanced.
     placements
         .push(Placement { mesh: Arc::new(flat_sphere(1.0, 8, 16, 0)), transform: Mat4::IDENTITY });
-    let count = |mode| SceneGeometry::build_with(&placements, &[], mode).instance_count();
-    assert_eq!(count(Instancing::Auto), 3);
-    assert_eq!(count(Instancing::Always), 7);
-    assert_eq!(count(Instancing::Never), 0);
+    let build = |mode| SceneGeometry::build_with(&placements, &[], mode);
+    let on = build(Instancing::On);
+    assert_eq!((on.instance_count(), on.prototype_count()), (7, 2));
+    let off = build(Instancing::Off);
+    assert_eq!(off.instance_count(), 0);
 }
 
 /// Every ray gives the same answer against the instanced and the flattened scene: hit or
@@ -133,8 +131,8 @@ fn instanced_rays_match_flattened() {
 
 fn rays_match_flattened(mesh: Arc<MeshData>) {
     let placements = grid_placements(&mesh, 100, 2.0);
-    let inst = SceneGeometry::build_with(&placements, &[], Instancing::Always);
-    let flat = SceneGeometry::build_with(&placements, &[], Instancing::Never);
+    let inst = SceneGeometry::build_with(&placements, &[], Instancing::On);
+    let flat = SceneGeometry::build_with(&placements, &[], Instancing::Off);
     assert_eq!(inst.instance_count(), 100);
     let (lo, hi) = flat.bounds;
     let mut rng = Rng(0x2545F4914F6CDD1D);
@@ -204,7 +202,7 @@ fn spawned_rays_do_not_reintersect_instances_across_magnitudes() {
                 ),
             })
             .collect();
-        let g = SceneGeometry::build_with(&placements, &[], Instancing::Always);
+        let g = SceneGeometry::build_with(&placements, &[], Instancing::On);
         if g.is_empty() {
             continue;
         }
@@ -244,7 +242,7 @@ fn instanced_emitters_are_light_sampled_consistently() {
     let mesh = Arc::new(flat_sphere(0.3, 8, 16, 1));
     let tris = mesh.triangle_count();
     let placements = grid_placements(&mesh, 3, 1.5);
-    let g = SceneGeometry::build_with(&placements, &[], Instancing::Always);
+    let g = SceneGeometry::build_with(&placements, &[], Instancing::On);
     assert_eq!(g.instance_count(), 3);
     let materials =
         MaterialTable::new(vec![lambert([0.5; 3]), emitter(100.0)], vec![], EmissiveUnits::Nits);
@@ -302,7 +300,7 @@ fn render(
     r.set_scene(scene.clone());
     r.prepare().expect("prepare");
     let g = &r.world().resource::<Geometry>().0;
-    assert_eq!(g.instance_count() > 0, instancing != Instancing::Never);
+    assert_eq!(g.instance_count() > 0, instancing != Instancing::Off);
     while r.render_pass().expect("pass") {}
     r.finish().expect("finish");
     luminances(&r.world().resource::<DevelopedImage>().linear)
@@ -311,8 +309,8 @@ fn render(
 /// Two independent renders (own seeds) of the instanced and the flattened scene agree:
 /// their per-pixel differences average to zero within 4 standard errors.
 fn assert_renders_agree(name: &str, scene: &LoadedScene, camera: &Camera, spp: u32) {
-    let a = render(scene, camera, Instancing::Always, 11, spp);
-    let b = render(scene, camera, Instancing::Never, 12, spp);
+    let a = render(scene, camera, Instancing::On, 11, spp);
+    let b = render(scene, camera, Instancing::Off, 12, spp);
     let diff: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
     let (ma, _) = mean_and_se(&a);
     let (mb, _) = mean_and_se(&b);

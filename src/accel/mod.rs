@@ -8,10 +8,12 @@
 //!   the instances' world boxes finds the instances a ray meets; the ray is carried into
 //!   local space for the prototype's BVH (`t` is the same in both spaces).
 //!
-//! A scene with no instances has no top level and traces exactly as a one-level BVH. Which
-//! meshes become instances is [`Instancing`]'s rule: by default a mesh placed at least
-//! twice with at least [`AUTO_MIN_TRIANGLES`] triangles (small meshes are cheaper flattened
-//! than traced through a transform).
+//! A scene with no instances has no top level and traces exactly as a one-level BVH. By
+//! default every mesh placed at least twice is instanced ([`Instancing::On`]); `Off`
+//! flattens every copy. `benches/instancing.rs` measured instancing faster per ray for
+//! well-separated copies, even of 12-triangle boxes (their 1000 copies: 1.3×), and slower
+//! (0.57×) where many copies overlap (1000 spheres packed so ~7 overlap at a point: the top
+//! level cannot separate them, a flat BVH splits inside them), hence the switch.
 //!
 //! This module knows nothing about ECS: [`SceneGeometry::build_with`] takes mesh and shape
 //! placements and returns the packed structure; `app` wraps it as a resource.
@@ -45,29 +47,23 @@ const SHAPE_TAG: u32 = u32::MAX;
 /// [`SurfaceHit::inst`] of a primitive of the world set (not instanced).
 pub const NO_INSTANCE: u32 = u32::MAX;
 
-/// Under [`Instancing::Auto`], meshes with fewer triangles are flattened even when shared.
-pub const AUTO_MIN_TRIANGLES: usize = 64;
-
-/// Which shared meshes become instances of one stored copy.
+/// Whether shared meshes become instances of one stored copy.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Instancing {
-    /// A mesh placed at least twice with at least [`AUTO_MIN_TRIANGLES`] triangles.
+    /// Every mesh placed at least twice is stored once and instanced.
     #[default]
-    Auto,
-    /// Every mesh placed at least twice.
-    Always,
-    /// None: every placement is flattened into world space.
-    Never,
+    On,
+    /// Every placement is flattened into world space (one BVH over all copies).
+    Off,
 }
 
 impl std::str::FromStr for Instancing {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
-            "auto" => Ok(Self::Auto),
-            "on" | "always" => Ok(Self::Always),
-            "off" | "never" => Ok(Self::Never),
-            _ => Err(format!("instancing must be auto, on or off (got '{s}')")),
+            "on" => Ok(Self::On),
+            "off" => Ok(Self::Off),
+            _ => Err(format!("instancing must be on or off (got '{s}')")),
         }
     }
 }
@@ -203,12 +199,12 @@ pub fn shape_from_instance(inst: &ShapeInstance) -> Shape {
 impl SceneGeometry {
     /// Pack and build triangles only (see [`SceneGeometry::build_with`]).
     pub fn build(placements: &[Placement]) -> Self {
-        Self::build_with(placements, &[], Instancing::Auto)
+        Self::build_with(placements, &[], Instancing::On)
     }
 
     /// Pack and build triangles and analytic shapes, instancing by the default rule.
     pub fn build_scene(placements: &[Placement], shape_instances: &[ShapeInstance]) -> Self {
-        Self::build_with(placements, shape_instances, Instancing::Auto)
+        Self::build_with(placements, shape_instances, Instancing::On)
     }
 
     /// Pack and build triangles and analytic shapes. Placements sharing one mesh (the same
@@ -225,12 +221,7 @@ impl SceneGeometry {
             *uses.entry(Arc::as_ptr(&p.mesh)).or_default() += 1;
         }
         let instanced = |m: &Arc<MeshData>| {
-            let n = uses.get(&Arc::as_ptr(m)).copied().unwrap_or(0);
-            match instancing {
-                Instancing::Never => false,
-                Instancing::Always => n >= 2,
-                Instancing::Auto => n >= 2 && m.triangle_count() >= AUTO_MIN_TRIANGLES,
-            }
+            instancing == Instancing::On && uses.get(&Arc::as_ptr(m)).is_some_and(|&n| n >= 2)
         };
         let (shared, flat): (Vec<&Placement>, Vec<&Placement>) =
             placements.iter().partition(|p| instanced(&p.mesh));

@@ -37,9 +37,8 @@ pub struct RenderSettings {
     /// in addition to distance sampling, MIS-combined (default on; off leaves distance
     /// sampling alone, for comparisons).
     pub equiangular: bool,
-    /// Which meshes placed more than once are stored once and instanced through a
-    /// two-level BVH (default: those with at least
-    /// [`crate::accel::AUTO_MIN_TRIANGLES`] triangles).
+    /// Whether meshes placed more than once are stored once and instanced through a
+    /// two-level BVH (default on; off flattens every copy).
     pub instancing: crate::accel::Instancing,
     /// Keep a glTF directional light as a separate lamp even when a sky with a sun is used
     /// (by default the first directional light *is* the sun: it sets the sun's direction).
@@ -86,7 +85,7 @@ impl Default for RenderSettings {
             max_depth: DEFAULT_MAX_DEPTH,
             max_volume_events: u32::MAX,
             equiangular: true,
-            instancing: crate::accel::Instancing::Auto,
+            instancing: crate::accel::Instancing::On,
             keep_sun_lamp: false,
             sky_table: (crate::sky::SkyTable::DEFAULT_WIDTH, crate::sky::SkyTable::DEFAULT_HEIGHT),
             seed: 0,

@@ -78,27 +78,11 @@ pub fn build_geometry(
     materials: Option<ResMut<SceneMaterials>>,
     settings: Res<RenderSettings>,
     report: Option<Res<LoadReport>>,
-    mut notes: ResMut<BuildNotes>,
 ) {
     let placements: Vec<Placement> =
         meshes.iter().map(|(m, t)| Placement { mesh: m.0.clone(), transform: t.0 }).collect();
     let shapes: Vec<crate::scene::ShapeInstance> = shapes.iter().map(|s| s.0.clone()).collect();
     let geometry = SceneGeometry::build_with(&placements, &shapes, settings.instancing);
-    let shared = {
-        let mut uses = std::collections::HashMap::<*const crate::scene::MeshData, usize>::new();
-        for p in &placements {
-            *uses.entry(std::sync::Arc::as_ptr(&p.mesh)).or_default() += 1;
-        }
-        uses.values().filter(|&&n| n > 1).count()
-    };
-    if shared > geometry.prototype_count() && settings.instancing == crate::accel::Instancing::Auto
-    {
-        notes.0.push(format!(
-            "{} shared meshes have fewer than {} triangles and are flattened (cheaper than instancing them; --instancing on instances them too)",
-            shared - geometry.prototype_count(),
-            crate::accel::AUTO_MIN_TRIANGLES
-        ));
-    }
     commands.insert_resource(Geometry(geometry));
     let (mut mats, texs) = match materials {
         Some(mut m) => (std::mem::take(&mut m.materials), std::mem::take(&mut m.textures)),
