@@ -4,9 +4,9 @@
 # pixel in the linear EXR. Prints a table of what happened to each file, and under each
 # file the features `brume info` finds in it (extensions, texture transforms, UV sets,
 # vertex colours, instancing, cameras, lights, emission units...). `brume info` failing on
-# a file that renders is a failure too. Files whose `brume info` reports instancing, or whose
-# nodes share meshes, are rendered a second time with `--instancing on` (every shared mesh
-# through the two-level BVH) and must pass the same pixel check.
+# a file that renders is a failure too. Files whose nodes share meshes (instanced by
+# default) are rendered a second time with `--instancing off` (every copy flattened) and
+# must pass the same pixel check.
 set -uo pipefail
 root=${1:?usage: conformance.sh ASSET_DIR}
 bin=${BRUME_BIN:-target/release/brume}
@@ -26,12 +26,12 @@ while IFS= read -r -d '' f; do
     fi
     if grep -qE '^meshes: ([0-9]+) placements of ([0-9]+) meshes' "$out/info.txt" &&
        awk '/^meshes: /{ exit !($2 > $5) }' "$out/info.txt"; then
-      if ! timeout 300 "$bin" render "$f" --width 32 --height 24 --spp 2 -q --instancing on \
+      if ! timeout 300 "$bin" render "$f" --width 32 --height 24 --spp 2 -q --instancing off \
             -o "$out/inst.png" --exr "$out/inst.exr" >"$log" 2>&1 ||
          ! "$bin" stats "$out/inst.exr" --require-finite >>"$log" 2>&1; then
-        echo "FAIL (instanced)   $f"; sed 's/^/    /' "$log"; fail=$((fail+1)); continue
+        echo "FAIL (flattened)   $f"; sed 's/^/    /' "$log"; fail=$((fail+1)); continue
       fi
-      echo "ok (+ instanced)   $f"
+      echo "ok (+ flattened)   $f"
     else
       echo "ok                 $f"
     fi
