@@ -133,44 +133,29 @@ fn build_flattened(b: Bencher) {
     b.bench(|| SceneGeometry::build_with(&p, &[], Instancing::Off));
 }
 
-#[divan::bench(sample_count = 5)]
-fn closest_hit_instanced(b: Bencher) {
-    let (g, rays) = (&*INSTANCED, &*RAYS);
+/// The geometry a throughput bench traces.
+fn scene(name: &str) -> &'static SceneGeometry {
+    match name {
+        "spheres instanced" => &INSTANCED,
+        "spheres flattened" => &FLAT,
+        "boxes instanced" => &BOX_INSTANCED,
+        _ => &BOX_FLAT,
+    }
+}
+
+const SCENES: [&str; 4] =
+    ["spheres instanced", "spheres flattened", "boxes instanced", "boxes flattened"];
+
+#[divan::bench(sample_count = 5, args = SCENES)]
+fn closest_hit(b: Bencher, name: &str) {
+    let (g, rays) = (scene(name), &*RAYS);
     b.counter(ItemsCount::new(rays.len()))
         .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
 }
 
-#[divan::bench(sample_count = 5)]
-fn closest_hit_flattened(b: Bencher) {
-    let (g, rays) = (&*FLAT, &*RAYS);
-    b.counter(ItemsCount::new(rays.len()))
-        .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
-}
-
-#[divan::bench(sample_count = 5)]
-fn any_hit_instanced(b: Bencher) {
-    let (g, rays) = (&*INSTANCED, &*RAYS);
+#[divan::bench(sample_count = 5, args = SCENES)]
+fn any_hit(b: Bencher, name: &str) {
+    let (g, rays) = (scene(name), &*RAYS);
     b.counter(ItemsCount::new(rays.len()))
         .bench(|| rays.iter().filter(|r| g.unoccluded(r)).count());
-}
-
-#[divan::bench(sample_count = 5)]
-fn any_hit_flattened(b: Bencher) {
-    let (g, rays) = (&*FLAT, &*RAYS);
-    b.counter(ItemsCount::new(rays.len()))
-        .bench(|| rays.iter().filter(|r| g.unoccluded(r)).count());
-}
-
-#[divan::bench(sample_count = 5)]
-fn closest_hit_boxes_instanced(b: Bencher) {
-    let (g, rays) = (&*BOX_INSTANCED, &*RAYS);
-    b.counter(ItemsCount::new(rays.len()))
-        .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
-}
-
-#[divan::bench(sample_count = 5)]
-fn closest_hit_boxes_flattened(b: Bencher) {
-    let (g, rays) = (&*BOX_FLAT, &*RAYS);
-    b.counter(ItemsCount::new(rays.len()))
-        .bench(|| rays.iter().filter(|r| g.intersect(r).is_some()).count());
 }

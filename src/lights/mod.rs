@@ -573,36 +573,8 @@ impl LightSet {
                 })
             }
             Light::Triangle { inst, tri } => {
-                let b = sample_uniform_triangle(u);
-                let sg = geometry.surface_at(inst, tri, b);
-                let d = sg.p - p;
-                let dist2 = d.length_squared();
-                if !(dist2 > 0.0) {
-                    return None;
-                }
-                let wi = d / dist2.sqrt();
-                let cos_light = sg.ng.dot(-wi);
-                let m = materials.get(sg.material);
-                if cos_light <= 0.0 && !m.double_sided {
-                    return None;
-                }
-                let cos = cos_light.abs();
-                if !(cos > 0.0) {
-                    return None;
-                }
-                let le = materials.surface_emission(&sg, lambda);
-                let pdf = pmf * dist2 / (cos * sg.area);
-                if !(pdf.is_finite() && pdf > 0.0) {
-                    return None;
-                }
-                let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
-                Some(LightSample {
-                    li: le,
-                    wi,
-                    pdf,
-                    delta: false,
-                    target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
-                })
+                let sg = geometry.surface_at(inst, tri, sample_uniform_triangle(u));
+                area_light_sample(p, &sg, pmf, materials, lambda)
             }
             Light::Sphere { prim, sphere } => {
                 let ps = sample_sphere(&sphere, p, u)?;
@@ -632,30 +604,7 @@ impl LightSet {
             Light::Disc { prim, disc } => {
                 let q = crate::sampling::sample_uniform_disk_concentric(u) * disc.radius;
                 let sg = geometry.shape_surface(prim, Vec3::new(q.x, 0.0, q.y));
-                let d = sg.p - p;
-                let dist2 = d.length_squared();
-                if !(dist2 > 0.0) {
-                    return None;
-                }
-                let wi = d / dist2.sqrt();
-                let cos_light = sg.ng.dot(-wi);
-                if cos_light <= 0.0 && !materials.get(sg.material).double_sided {
-                    return None;
-                }
-                let cos = cos_light.abs();
-                let pdf = pmf * dist2 / (cos * sg.area);
-                if !(cos > 0.0) || !(pdf.is_finite() && pdf > 0.0) {
-                    return None;
-                }
-                let le = materials.emitted_radiance(sg.material, sg.uv, lambda);
-                let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
-                Some(LightSample {
-                    li: le,
-                    wi,
-                    pdf,
-                    delta: false,
-                    target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
-                })
+                area_light_sample(p, &sg, pmf, materials, lambda)
             }
             Light::Uniform { radiance } => {
                 let wi = sample_uniform_sphere(u);
@@ -697,6 +646,42 @@ impl LightSet {
             }
         }
     }
+}
+
+/// The light sample of a point `sg` drawn uniformly by area on an emitter (area density
+/// 1/area, turned into solid angle: dist² / (|cos| area)), seen from `p`; `None` when a
+/// single-sided emitter faces away or the geometry is degenerate.
+#[inline]
+fn area_light_sample(
+    p: Vec3,
+    sg: &SurfaceGeometry,
+    pmf: f32,
+    materials: &MaterialTable,
+    lambda: &SampledWavelengths,
+) -> Option<LightSample> {
+    let d = sg.p - p;
+    let dist2 = d.length_squared();
+    if !(dist2 > 0.0) {
+        return None;
+    }
+    let wi = d / dist2.sqrt();
+    let cos_light = sg.ng.dot(-wi);
+    if cos_light <= 0.0 && !materials.get(sg.material).double_sided {
+        return None;
+    }
+    let cos = cos_light.abs();
+    let pdf = pmf * dist2 / (cos * sg.area);
+    if !(cos > 0.0) || !(pdf.is_finite() && pdf > 0.0) {
+        return None;
+    }
+    let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
+    Some(LightSample {
+        li: materials.surface_emission(sg, lambda),
+        wi,
+        pdf,
+        delta: false,
+        target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
+    })
 }
 
 /// KHR_lights_punctual spot attenuation: smoothstep-free linear ramp in cos θ between the
