@@ -220,6 +220,9 @@ fn settings_for(p: &Prepared, a: Option<&RenderArgs>) -> Result<RenderSettings, 
             s.emissive_units =
                 Some(u.parse().map_err(|e| bad(format!("render.emissive_units: {e}")))?);
         }
+        if let Some(i) = &r.instancing {
+            s.instancing = i.parse().map_err(|e: String| bad(format!("render.instancing: {e}")))?;
+        }
     }
     if let Some(a) = a {
         if let Some(v) = a.width {

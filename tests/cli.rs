@@ -361,3 +361,37 @@ fn info_reports_features_and_emissive_units() {
         assert!(err.contains("--emissive-units") || err.contains("--background"), "{err}");
     }
 }
+
+/// An asset placed three times by a scene file is loaded once and drawn as three instances
+/// of one stored mesh (`brume info` says so); `[render] instancing = "off"` flattens the
+/// copies; a bad value is an error naming the key.
+#[test]
+fn scene_file_assets_placed_twice_are_instances() {
+    let d = scratch("instances");
+    let asset = repo("tests/fixtures/good/triangle.gltf");
+    let placements = (0..3)
+        .map(|i| format!("[[asset]]\npath = {asset:?}\ntranslation = [{}, 0, 0]\n", 2 * i))
+        .collect::<String>();
+    let write = |name: &str, render: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, format!("{render}{placements}")).expect("write scene");
+        p.to_string_lossy().into_owned()
+    };
+    let on = brume(&["info", &write("on.toml", "")]);
+    let text = String::from_utf8_lossy(&on.stdout);
+    assert!(on.status.success(), "{}", String::from_utf8_lossy(&on.stderr));
+    assert!(
+        text.contains("instancing: 3 instances of 1 shared meshes"),
+        "info should report the instances:\n{text}"
+    );
+    assert!(text.contains("meshes: 3 placements of 1 meshes"), "loaded once:\n{text}");
+    let off = brume(&["info", &write("off.toml", "[render]\ninstancing = \"off\"\n")]);
+    let text = String::from_utf8_lossy(&off.stdout);
+    assert!(off.status.success(), "{}", String::from_utf8_lossy(&off.stderr));
+    assert!(!text.contains("instancing:"), "flattened:\n{text}");
+    assert!(text.contains("BVH: 3 triangles"), "three copies drawn:\n{text}");
+    let bad = brume(&["info", &write("bad.toml", "[render]\ninstancing = \"sometimes\"\n")]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && err.contains("render.instancing"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -114,10 +114,21 @@ pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneErr
     if let Some(c) = &sf.camera {
         scene.cameras.push(c.to_camera_desc());
     }
+    // An asset placed several times is loaded once: its materials and textures are taken
+    // in once and every placement shares its meshes, so the copies are instances.
+    let mut loaded_assets: Vec<(std::path::PathBuf, LoadedScene)> = Vec::new();
     for a in &sf.assets {
         let p = dir.join(&a.path);
-        let loaded = load_asset(&p).map_err(|e| fail(K::Asset { source: Box::new(e) }))?;
-        scene.append(loaded, a.transform());
+        let key = std::fs::canonicalize(&p).unwrap_or_else(|_| p.clone());
+        let index = match loaded_assets.iter().position(|(k, _)| *k == key) {
+            Some(i) => i,
+            None => {
+                let loaded = load_asset(&p).map_err(|e| fail(K::Asset { source: Box::new(e) }))?;
+                loaded_assets.push((key, scene.absorb(loaded)));
+                loaded_assets.len() - 1
+            }
+        };
+        scene.place(&loaded_assets[index].1, a.transform());
     }
     let wood_seed = sf.render.seed.unwrap_or(0) as u32;
     for (i, o) in sf.objects.iter().enumerate() {

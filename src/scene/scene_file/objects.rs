@@ -25,7 +25,7 @@ pub enum ObjectKind {
     /// Disc (analytic) in the XZ plane, normal +Y, `radius` in m; needs equal x and z scale.
     Disc,
     /// Height field from `path` (SRTM `.hgt` or 16-bit grey PNG) centred on the origin,
-    /// `size` = [x, z] extents in m, heights × `height_scale` along +Y; no rotation.
+    /// `size` = [x, z] extents in m, heights × `height_scale` along local +Y; any rotation.
     #[serde(rename = "heightfield")]
     HeightField,
 }
@@ -192,12 +192,6 @@ pub(super) fn validate_object(i: usize, o: &ObjectSection) -> Result<(), K> {
             message: "a heightfield needs size = [x, z] (m)".into(),
         });
     }
-    if hf && o.rotation_deg.is_some_and(|r| r != [0.0; 3]) {
-        return Err(K::InvalidValue {
-            key: format!("{key}.rotation_deg"),
-            message: "height fields are axis-aligned: no rotation".into(),
-        });
-    }
     if let Some(r) = o.radius {
         if !matches!(o.kind, ObjectKind::Sphere | ObjectKind::Disc) {
             return Err(K::InvalidValue {
@@ -281,10 +275,6 @@ mod tests {
         bad("[[object]]\nkind = \"sphere\"\nsize = [1, 1, 1]\n", "object[0].size");
         bad("[[object]]\nkind = \"heightfield\"\nsize = [1, 1]\n", "object[0].path");
         bad("[[object]]\nkind = \"heightfield\"\npath = \"x.hgt\"\n", "object[0].size");
-        bad(
-            "[[object]]\nkind = \"heightfield\"\npath = \"x.hgt\"\nsize = [1, 1]\nrotation_deg = [0, 10, 0]\n",
-            "object[0].rotation_deg",
-        );
         bad(
             "[[object]]\nkind = \"heightfield\"\npath = \"x.hgt\"\nsize = [1, 1]\nheight_scale = -1\n",
             "object[0].height_scale",

@@ -45,6 +45,9 @@ pub struct RenderSection {
     /// How the assets' emissive factors are read: `"nits"` or `"blender"`; absent = per
     /// file (Blender's exporter → blender, else nits).
     pub emissive_units: Option<String>,
+    /// `"on"` (default): meshes placed more than once are instanced through a two-level
+    /// BVH; `"off"`: every copy is flattened.
+    pub instancing: Option<String>,
 }
 
 /// Range checks on `[render]` that serde's types cannot express.
@@ -78,6 +81,10 @@ pub(super) fn validate_render(r: &RenderSection) -> Result<(), K> {
     if let Some(u) = &r.emissive_units {
         u.parse::<crate::scene::EmissiveUnits>()
             .map_err(|m| K::InvalidValue { key: "render.emissive_units".into(), message: m })?;
+    }
+    if let Some(i) = &r.instancing {
+        i.parse::<crate::accel::Instancing>()
+            .map_err(|m| K::InvalidValue { key: "render.instancing".into(), message: m })?;
     }
     if let Some(e) = r.exposure {
         if !e.is_finite() {
