@@ -28,8 +28,14 @@
 //!   (maximum over RGB). In a spectral renderer the maximum over the 4 carried wavelengths
 //!   would make the diffuse colour depend on which wavelengths were sampled, so the weight is
 //!   applied per wavelength. Both agree when `specular_color` is grey;
-//! * single-scattering GGX: rough metals lose energy (white-furnace albedo < 1, e.g. ≈ 0.31
-//!   at α = 1, normal incidence); no multiple-scattering compensation yet.
+//! * multiple scattering: single-scattering GGX loses the light that bounces between
+//!   microfacets more than once (a white metal keeps only E(μ) ≈ 0.31 at α = 1, normal
+//!   incidence). The metal lobe adds Kulla & Conty's 2017 compensation lobe
+//!   `F_ms · (1 − E(μo))(1 − E(μi)) / (π (1 − E_avg))` with
+//!   `F_ms = F̄² E_avg / (1 − F̄ (1 − E_avg))` (their eq. for coloured conductors; F̄ the
+//!   hemispherical average of Schlick's F with F0 = base colour), from the tabulated albedo
+//!   in [`super::ggx_albedo`]: a white rough metal's furnace albedo is 1. The dielectric
+//!   coat's specular lobe is not compensated (its Fresnel is ~0.04, so its loss is ≤ 2.5 %).
 //!
 //! Importance sampling: a specular (GGX visible normals, Heitz 2018) and a diffuse (cosine)
 //! lobe, chosen with probability [`MetalRoughBsdf::specular_probability`]; the returned pdf is
@@ -40,6 +46,7 @@ use std::f32::consts::FRAC_1_PI;
 use glam::{Vec2, Vec3};
 
 use super::fresnel::{f0_from_ior, fresnel_schlick};
+use super::ggx_albedo::GGX_ALBEDO;
 use super::microfacet::TrowbridgeReitz;
 use super::{BsdfSample, sanitize_spectrum};
 use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
@@ -78,6 +85,11 @@ struct Params {
     specular: f32,
     f0_dielectric: SampledSpectrum,
     distrib: TrowbridgeReitz,
+    /// GGX α (clamped), for the albedo table.
+    alpha: f32,
+    /// Kulla–Conty metal compensation: `F_ms / (π (1 − E_avg))` per wavelength, zero when
+    /// there is nothing to compensate (no metal, or a lobe so smooth that E_avg ≈ 1).
+    ms_scale: SampledSpectrum,
 }
 
 /// Cosine-weighted hemispherical average of Schlick's Fresnel,
@@ -112,12 +124,30 @@ impl MetalRoughBsdf {
         let ior = if self.ior > 0.0 && self.ior.is_finite() { self.ior } else { 1.5 };
         let spec_color =
             self.specular_color.map(|v| if v > 0.0 && v.is_finite() { v } else { 0.0 });
+        let base = self.base_color.map(clamp01);
+        let metallic = clamp01(self.metallic);
+        let distrib = TrowbridgeReitz::isotropic(self.alpha);
+        let alpha = distrib.alpha_x;
+        let mut ms_scale = SampledSpectrum::ZERO;
+        if metallic > 0.0 {
+            let e_avg = GGX_ALBEDO.e_avg(alpha);
+            // Below 1e-4 of lost energy the lobe is a mirror: nothing to add (and the
+            // normalisation 1/(1 − E_avg) would amplify table noise).
+            if 1.0 - e_avg > 1e-4 {
+                let f_avg = schlick_hemispherical_average(base);
+                let f_ms =
+                    (f_avg * f_avg * e_avg).safe_div(SampledSpectrum::ONE - f_avg * (1.0 - e_avg));
+                ms_scale = f_ms * (FRAC_1_PI / (1.0 - e_avg));
+            }
+        }
         Params {
-            base: self.base_color.map(clamp01),
-            metallic: clamp01(self.metallic),
+            base,
+            metallic,
             specular: clamp01(self.specular),
             f0_dielectric: (spec_color * f0_from_ior(ior)).map(|v| v.min(1.0)),
-            distrib: TrowbridgeReitz::isotropic(self.alpha),
+            distrib,
+            alpha,
+            ms_scale,
         }
     }
 
@@ -139,7 +169,16 @@ impl MetalRoughBsdf {
         let fm = fresnel_schlick(p.base, c);
         let fd = fresnel_schlick(p.f0_dielectric, c);
         let ws = p.metallic * fm.average() + (1.0 - p.metallic) * p.specular * fd.average();
-        let wd = (1.0 - p.metallic) * ((SampledSpectrum::ONE - fd * p.specular) * p.base).average();
+        // The cosine lobe also samples the metal's multiple-scattering lobe, whose albedo is
+        // π·ms_scale·(1 − E(μo))·(1 − E_avg).
+        let w_ms = if p.ms_scale.is_black() {
+            0.0
+        } else {
+            let lost = (1.0 - GGX_ALBEDO.e(c, p.alpha)) * (1.0 - GGX_ALBEDO.e_avg(p.alpha));
+            p.metallic * p.ms_scale.average() * std::f32::consts::PI * lost
+        };
+        let wd = (1.0 - p.metallic) * ((SampledSpectrum::ONE - fd * p.specular) * p.base).average()
+            + w_ms;
         if !(ws > 0.0) {
             0.0
         } else if !(wd > 0.0) {
@@ -172,6 +211,13 @@ impl MetalRoughBsdf {
         let f_avg = schlick_hemispherical_average(p.f0_dielectric) * p.specular;
         let diffuse_weight = ((one - fo) * (one - fi)).safe_div(one - f_avg);
         let dielectric = diffuse_weight * p.base * FRAC_1_PI + fd * s;
+        let metal = if p.ms_scale.is_black() {
+            metal
+        } else {
+            let lost_o = 1.0 - GGX_ALBEDO.e(wo.z, p.alpha);
+            let lost_i = 1.0 - GGX_ALBEDO.e(wi.z, p.alpha);
+            metal + p.ms_scale * (lost_o * lost_i)
+        };
         sanitize_spectrum(dielectric * (1.0 - p.metallic) + metal * p.metallic)
     }
 
@@ -273,20 +319,72 @@ mod tests {
         }
     }
 
+    /// A white metal (F = 1) keeps all the energy at every roughness and angle: single
+    /// scattering E(μo) plus the Kulla–Conty lobe's 1 − E(μo). Without the compensation
+    /// the albedo at roughness 1 is ≈ 0.31 at normal incidence.
     #[test]
-    fn white_furnace_metal_at_most_one() {
-        for roughness in [0.05f32, 0.3, 0.6, 1.0] {
+    fn white_furnace_metal_is_one() {
+        for roughness in [0.05f32, 0.3, 0.6, 0.8, 1.0] {
             let b = MetalRoughBsdf::new(SampledSpectrum::ONE, 1.0, roughness);
             for theta in [0.0f32, 0.7, 1.3, 1.5] {
                 let wo = dir(theta, 1.1);
                 let (a, se) = albedo(&b, wo, 1 << 14);
-                // F = 1 and VNDF sampling make each weight G₂/G₁(wo) ≤ 1, so ρ ≤ 1 holds per
-                // sample; 4 standard errors + 1e-4 rounding covers any estimator noise.
-                let tol = 1.0 + 4.0 * se as f32 + 1e-4;
+                // MC noise (4 standard errors) plus the albedo table's error: its stratified
+                // estimates and bilinear lookup are within 6e-3 of a quadrature (see
+                // `ggx_albedo`), and E enters the compensation twice, so 1.5e-2 in all.
+                let tol = 4.0 * se as f32 + 1.5e-2;
+                for k in 0..4 {
+                    assert!(
+                        (a[k] - 1.0).abs() <= tol,
+                        "white metal albedo {} (tol {tol}) for roughness {roughness}, θo = {theta}",
+                        a[k]
+                    );
+                }
+            }
+        }
+    }
+
+    /// A coloured rough metal reflects more than its single-scattering lobe (the extra
+    /// bounces), but never more than a white one: albedo in (single, 1], per wavelength.
+    #[test]
+    fn coloured_metal_compensation_is_bounded() {
+        let base = SampledSpectrum([0.95, 0.64, 0.54, 0.3]);
+        let b = MetalRoughBsdf::new(base, 1.0, 0.9);
+        let single = |wo: Vec3| {
+            // The single-scattering albedo alone: the same BRDF with the compensation
+            // removed, by quadrature of its specular term.
+            let d = TrowbridgeReitz::isotropic(b.alpha);
+            let n = 200;
+            let mut acc = [0.0f64; 4];
+            for i in 0..n {
+                let t = (i as f64 + 0.5) * std::f64::consts::FRAC_PI_2 / n as f64;
+                for j in 0..4 * n {
+                    let phi = (j as f64 + 0.5) * std::f64::consts::TAU / (4 * n) as f64;
+                    let wi = dir(t as f32, phi as f32);
+                    let h = (wo + wi).normalize();
+                    let f = fresnel_schlick(base, wo.dot(h)) * (d.d(h) * d.visibility(wo, wi));
+                    let w = t.cos()
+                        * t.sin()
+                        * (std::f64::consts::FRAC_PI_2 / n as f64)
+                        * (std::f64::consts::TAU / (4 * n) as f64);
+                    for k in 0..4 {
+                        acc[k] += f[k] as f64 * w;
+                    }
+                }
+            }
+            acc
+        };
+        for theta in [0.0f32, 1.0] {
+            let wo = dir(theta, 0.2);
+            let (a, se) = albedo(&b, wo, 1 << 14);
+            let s = single(wo);
+            for k in 0..4 {
                 assert!(
-                    a.max_component() <= tol,
-                    "metal albedo {} > {tol} for roughness {roughness}, θo = {theta}",
-                    a.max_component()
+                    (a[k] as f64) > s[k] + 0.01 && a[k] <= 1.0 + 4.0 * se as f32 + 1.5e-2,
+                    "λ{k}: albedo {} vs single scattering {} and F0 {} at θo = {theta}",
+                    a[k],
+                    s[k],
+                    base[k]
                 );
             }
         }

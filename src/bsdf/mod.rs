@@ -12,6 +12,7 @@
 mod dielectric;
 mod diffuse;
 pub mod fresnel;
+pub mod ggx_albedo;
 mod metal_rough;
 pub mod microfacet;
 
