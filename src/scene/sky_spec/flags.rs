@@ -1,0 +1,154 @@
+//! The sky and sun from the command-line flags and `--sky` model strings.
+
+use super::kinds::{SKY_FLAG_KEYS, SUN_FLAG_KEYS, SkyModelKind, model_names};
+use super::sky::SkyParams;
+use super::sun::SunParams;
+use crate::scene::types::*;
+
+/// Parses `--sky` model text into parameters: `NAME` or `NAME:ARGS`.
+fn model_params(spec: &str) -> Result<SkyParams, String> {
+    let (head, args) = match spec.split_once(':') {
+        Some((h, a)) => (h.trim(), Some(a.trim())),
+        None => (spec.trim(), None),
+    };
+    let bad = |m: String| format!("--sky `{spec}`: {m}");
+    let model = SkyModelKind::from_name(head)
+        .ok_or_else(|| bad(format!("unknown sky model \"{head}\" (expected {})", model_names())))?;
+    let mut p = SkyParams { model: Some(model), ..SkyParams::default() };
+    let number = |s: &str| -> Result<f32, String> {
+        match s.trim().parse::<f32>() {
+            Ok(x) => Ok(x),
+            Err(_) => Err(bad(format!("`{}` is not a number", s.trim()))),
+        }
+    };
+    match (model, args) {
+        (SkyModelKind::Uniform, None) | (SkyModelKind::Uniform, Some("")) => {
+            return Err(bad("a uniform sky needs a colour: uniform:R,G,B (e.g. \
+                 uniform:0.5,0.6,0.8) or uniform:V (grey)"
+                .into()));
+        }
+        (SkyModelKind::Uniform, Some(a)) => {
+            let parts: Vec<&str> = a.split(',').collect();
+            p.color = Some(match parts.as_slice() {
+                [v] => [number(v)?; 3],
+                [r, g, b] => [number(r)?, number(g)?, number(b)?],
+                _ => return Err(bad("expected uniform:R,G,B or uniform:V".into())),
+            });
+        }
+        (SkyModelKind::Perez, None) | (SkyModelKind::Perez, Some("")) => {
+            return Err(bad("a perez sky needs perez:CLEARNESS,BRIGHTNESS (e.g. perez:1.8,0.2) \
+                 or perez:direct_normal=W,diffuse_horizontal=W"
+                .into()));
+        }
+        (SkyModelKind::Perez, Some(a)) => {
+            let parts: Vec<&str> = a.split(',').map(str::trim).collect();
+            if parts.iter().all(|s| !s.contains('=')) {
+                let [e, d] = parts.as_slice() else {
+                    return Err(bad("expected perez:CLEARNESS,BRIGHTNESS".into()));
+                };
+                p.clearness = Some(number(e)?);
+                p.brightness = Some(number(d)?);
+            } else {
+                for item in parts {
+                    let Some((key, v)) = item.split_once('=') else {
+                        return Err(bad(format!("`{item}`: expected key=value")));
+                    };
+                    let slot = match key.trim() {
+                        "clearness" => &mut p.clearness,
+                        "brightness" => &mut p.brightness,
+                        "direct_normal" => &mut p.direct_normal,
+                        "diffuse_horizontal" => &mut p.diffuse_horizontal,
+                        other => {
+                            return Err(bad(format!(
+                                "unknown key `{other}` (clearness, brightness, direct_normal, \
+                                 diffuse_horizontal)"
+                            )));
+                        }
+                    };
+                    if slot.is_some() {
+                        return Err(bad(format!("`{}` given twice", key.trim())));
+                    }
+                    *slot = Some(number(v)?);
+                }
+            }
+        }
+        (SkyModelKind::EnvMap, a) => {
+            p.path = a.filter(|a| !a.is_empty()).map(str::to_string);
+            if p.path.is_none() {
+                return Err(bad("an envmap sky needs a file: envmap:FILE or --envmap FILE".into()));
+            }
+        }
+        (_, Some(a)) if !a.is_empty() => {
+            return Err(bad(format!("the {} sky takes no parameters", model.name())));
+        }
+        _ => {}
+    }
+    Ok(p)
+}
+
+/// Parses a `--sky` value into a model: `preetham`, `hosek-wilkie` (`hosek`,
+/// `hosek_wilkie`; case-insensitive), `none`, `uniform:R,G,B` (linear RGB film units, each
+/// ≥ 0; `uniform:V` = grey), `perez:CLEARNESS,BRIGHTNESS` (ε ≥ 1, Δ ≥ 0) or
+/// `perez:direct_normal=W,diffuse_horizontal=W` (W/m², ≥ 0; also `clearness=`,
+/// `brightness=`). Errors are one line naming `--sky` and quoting the value.
+pub fn parse_sky_model(name: &str) -> Result<SkyModelDesc, String> {
+    let p = model_params(name)?;
+    p.build(&SKY_FLAG_KEYS).map(|s| s.model).map_err(|e| format!("--sky `{name}`: {}", e.message))
+}
+
+/// The sky the command-line flags ask for: `--sky MODEL` (see [`parse_sky_model`]),
+/// `--turbidity T` (Preetham, Hošek–Wilkie; > 0) and `--ground-albedo A` (Hošek–Wilkie;
+/// [0, 1]). `Ok(None)` when no flag is given. `--turbidity` / `--ground-albedo` without
+/// `--sky` are an error (the model they apply to must be explicit), as is a flag the model
+/// does not use. Errors name the flag.
+pub fn sky_from_flags(
+    model: Option<&str>,
+    turbidity: Option<f32>,
+    albedo: Option<f32>,
+) -> Result<Option<SkyDesc>, String> {
+    let k = &SKY_FLAG_KEYS;
+    let Some(spec) = model else {
+        return match (turbidity, albedo) {
+            (None, None) => Ok(None),
+            (t, _) => {
+                let flag = if t.is_some() { k.turbidity } else { k.ground_albedo };
+                Err(format!("{flag}: needs --sky MODEL (e.g. --sky hosek-wilkie)"))
+            }
+        };
+    };
+    let p = SkyParams { turbidity, ground_albedo: albedo, ..model_params(spec)? };
+    p.build(k).map(Some).map_err(|e| {
+        if e.key == k.model {
+            format!("--sky `{spec}`: {}", e.message)
+        } else {
+            format!("{}: {}", e.key, e.message)
+        }
+    })
+}
+
+/// The sun the command-line flags ask for: `--sun-elevation E` (degrees, [−90, 90]),
+/// `--sun-azimuth A` (degrees from +X toward +Z, default 0; needs `--sun-elevation`),
+/// `--no-sun` (render the sky without its sun; needs `--sun-elevation`, because the sky
+/// still needs a sun position — a caller that only wants to switch off a sun it already
+/// has should set `SunDesc::enabled = false` itself). `Ok(None)` when no flag is given.
+/// Errors name the flag.
+pub fn sun_from_flags(
+    elevation_deg: Option<f32>,
+    azimuth_deg: Option<f32>,
+    no_sun: bool,
+) -> Result<Option<SunDesc>, String> {
+    let k = &SUN_FLAG_KEYS;
+    if elevation_deg.is_none() && azimuth_deg.is_none() {
+        return if no_sun {
+            Err(format!(
+                "{}: needs {} (the sky still needs a sun position)",
+                k.enabled, k.elevation
+            ))
+        } else {
+            Ok(None)
+        };
+    }
+    let p =
+        SunParams { elevation_deg, azimuth_deg, enabled: Some(!no_sun), ..SunParams::default() };
+    p.build(k).map(Some).map_err(|e| format!("{}: {}", e.key, e.message))
+}
