@@ -1,0 +1,189 @@
+//! `brume info`: what a scene contains and which effects a render would simulate.
+
+use std::path::PathBuf;
+
+use brume::app::{
+    ActiveCamera, BuildNotes, Effects, Geometry, LoadReport, Materials, RenderSettings,
+};
+use brume::scene::{LightKind, Projection};
+use clap::Args;
+
+use super::load::load;
+use super::settings::{camera_options, renderer_for, settings_for};
+
+/// Arguments of `brume info`.
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// Scene: a .toml scene file, or a .gltf, .glb or .obj asset.
+    pub scene: PathBuf,
+    /// As `brume render --emissive-units`: nits or blender.
+    #[arg(long = "emissive-units")]
+    pub emissive_units: Option<String>,
+}
+
+/// `brume info`.
+pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
+    let prepared = load(&a.scene)?;
+    let mut settings = settings_for(&prepared, None)?;
+    if let Some(u) = &a.emissive_units {
+        settings.emissive_units =
+            Some(u.parse().map_err(|e| brume::Error::Settings(format!("--emissive-units: {e}")))?);
+    }
+    let options = camera_options(&prepared, None)?;
+    let l = &prepared.loaded;
+    let i = &l.info;
+    println!("scene: {}", a.scene.display());
+    for s in &i.sources {
+        println!("  source: {}", s.display());
+    }
+    if let Some(g) = &i.generator {
+        println!("  generator: {g}");
+    }
+    let unique_meshes = {
+        let mut ptrs: Vec<usize> =
+            l.meshes.iter().map(|m| std::sync::Arc::as_ptr(&m.mesh) as usize).collect();
+        ptrs.sort_unstable();
+        ptrs.dedup();
+        ptrs.len()
+    };
+    println!(
+        "meshes: {} placements of {} meshes, {} triangles",
+        l.meshes.len(),
+        unique_meshes,
+        l.triangle_count()
+    );
+    if !l.shapes.is_empty() {
+        println!("analytic shapes: {}", l.shapes.len());
+    }
+    println!("materials: {}", l.materials.len());
+    for m in &l.materials {
+        let mut tags = Vec::new();
+        if m.base_color_texture.is_some() {
+            tags.push("base-colour texture");
+        }
+        if m.metallic_roughness_texture.is_some() {
+            tags.push("metal-rough texture");
+        }
+        if m.normal_texture.is_some() {
+            tags.push("normal map");
+        }
+        if m.emissive.iter().any(|&e| e > 0.0) {
+            tags.push("emissive");
+        }
+        if m.transmission > 0.0 {
+            tags.push(if m.volume.is_some_and(|v| v.thickness > 0.0) {
+                "transmission (refracting solid)"
+            } else {
+                "transmission (thin-walled)"
+            });
+        }
+        if m.unlit {
+            tags.push("unlit");
+        }
+        println!(
+            "  - {}: base {:?} metallic {} roughness {}{}{}",
+            m.name,
+            m.base_color,
+            m.metallic,
+            m.roughness,
+            if tags.is_empty() { "" } else { "; " },
+            tags.join(", ")
+        );
+    }
+    println!("textures: {}", l.textures.len());
+    for t in &l.textures {
+        println!("  - {} ({}x{})", t.name, t.width, t.height);
+    }
+    println!("lights: {}", l.lights.len());
+    for li in &l.lights {
+        let what = match li.kind {
+            LightKind::Directional { illuminance } => format!("directional, {illuminance} lux"),
+            LightKind::Point { intensity } => format!("point, {intensity} cd"),
+            LightKind::Spot { intensity, inner_cone, outer_cone } => format!(
+                "spot, {intensity} cd, cone {:.1}°–{:.1}°",
+                inner_cone.to_degrees(),
+                outer_cone.to_degrees()
+            ),
+        };
+        println!("  - {}: {what}, colour {:?}", li.name, li.color);
+    }
+    println!("cameras: {}", l.cameras.len());
+    for c in &l.cameras {
+        let what = match c.projection {
+            Projection::Perspective { yfov, aspect } => {
+                format!("perspective, yfov {:.2}°, aspect {:?}", yfov.to_degrees(), aspect)
+            }
+            Projection::Orthographic { xmag, ymag } => format!("orthographic, {xmag} x {ymag} m"),
+        };
+        println!("  - {}: {what}", c.name);
+    }
+    println!("media: {}", l.media.len());
+    for m in &l.media {
+        println!("  - {}: {:?}, {:?}, {:?}", m.name, m.density, m.coefficients, m.phase);
+    }
+    let list = |v: &Vec<String>| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+    println!("extensions used (supported): {}", list(&i.extensions_supported));
+    println!("extensions present but unsupported: {}", list(&i.extensions_unsupported));
+    for (path, f) in &i.features {
+        println!("features of {}: {}", path.display(), f.summary());
+    }
+    for line in emissive_units_report(i, &settings) {
+        println!("emissive units: {line}");
+    }
+    if let Some(b) = settings.background {
+        println!(
+            "background: {b:?} in {} units",
+            settings.background_units(&i.emissive_units).name()
+        );
+    }
+    for w in &i.warnings {
+        println!("warning: {w}");
+    }
+    let mut r = renderer_for(prepared, settings, options);
+    r.prepare()?;
+    let w = r.world();
+    println!("camera: {}", w.resource::<ActiveCamera>().0.source);
+    let g = &w.resource::<Geometry>().0;
+    println!(
+        "BVH: {} triangles (after dropping degenerate ones) and {} analytic shapes, built in {:.3} s; {} infinite planes outside it",
+        g.triangle_count(),
+        g.shape_count() - g.plane_count(),
+        g.build_time.as_secs_f64(),
+        g.plane_count()
+    );
+    if g.instance_count() > 0 {
+        println!(
+            "instancing: {} instances of {} shared meshes (two-level BVH): {} triangles stored for {} drawn, {:.1} MB of geometry",
+            g.instance_count(),
+            g.prototype_count(),
+            g.stored_triangle_count(),
+            g.triangle_count(),
+            g.memory_bytes() as f64 / 1e6
+        );
+    }
+    let _ = w.resource::<Materials>();
+    let _ = w.resource::<LoadReport>();
+    for n in &w.resource::<BuildNotes>().0 {
+        println!("note: {n}");
+    }
+    println!("effects: {}", w.resource::<Effects>());
+    Ok(())
+}
+
+/// One line per source file: the emission units used and why.
+fn emissive_units_report(i: &brume::scene::SceneInfo, s: &RenderSettings) -> Vec<String> {
+    i.emissive_units
+        .iter()
+        .map(|(path, detected)| {
+            let used = s.emissive_units.unwrap_or(*detected);
+            let why = match (s.emissive_units, detected) {
+                (Some(_), _) => "set by --emissive-units / render.emissive_units".to_string(),
+                (None, brume::scene::EmissiveUnits::Blender) => {
+                    "asset.generator is Blender's exporter: emission strength is radiometric, W·m⁻²·sr⁻¹ × 683 = nits".to_string()
+                }
+                (None, brume::scene::EmissiveUnits::Nits) => "the glTF reading".to_string(),
+            };
+            format!("{}: {} ({why})", path.display(), used.name())
+        })
+        .collect()
+}

@@ -1,0 +1,31 @@
+//! Subcommands of the `brume` binary.
+//!
+//! Layout: one file per subcommand — `render` (its flags, the sky and envmap overrides,
+//! Ctrl-C), `info`, `stats`, `sky`, `compare` and `accuracy` — plus the helpers they
+//! share: `load` (a scene with the settings it brings, and parsing of flag values) and
+//! `settings` (render settings and camera options from defaults ← scene file ← flags, and
+//! the renderer they configure).
+
+mod accuracy;
+mod compare;
+mod info;
+mod load;
+mod render;
+mod settings;
+mod sky;
+mod stats;
+
+pub use accuracy::{AccuracyArgs, accuracy};
+pub use compare::{CompareArgs, compare};
+pub use info::{InfoArgs, info};
+pub use render::{RenderArgs, render};
+pub use sky::{SkyArgs, sky};
+pub use stats::{StatsArgs, stats};
+
+// Public helpers, kept at their `cli::` paths; the binary itself uses them from their files.
+#[allow(unused_imports)]
+pub use compare::{Comparison, compare_images};
+#[allow(unused_imports)]
+pub use load::parse_duration;
+#[allow(unused_imports)]
+pub use settings::TARGET_ERROR_SPP_CAP;
