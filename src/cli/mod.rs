@@ -21,11 +21,3 @@ pub use info::{InfoArgs, info};
 pub use render::{RenderArgs, render};
 pub use sky::{SkyArgs, sky};
 pub use stats::{StatsArgs, stats};
-
-// Public helpers, kept at their `cli::` paths; the binary itself uses them from their files.
-#[allow(unused_imports)]
-pub use compare::{Comparison, compare_images};
-#[allow(unused_imports)]
-pub use load::parse_duration;
-#[allow(unused_imports)]
-pub use settings::TARGET_ERROR_SPP_CAP;

@@ -91,14 +91,7 @@ impl MaterialTable {
         }
         let n = textures.len() as u32;
         for m in &mut materials {
-            for slot in [
-                &mut m.base_color_texture,
-                &mut m.metallic_roughness_texture,
-                &mut m.normal_texture,
-                &mut m.emissive_texture,
-                &mut m.specular_texture,
-                &mut m.specular_color_texture,
-            ] {
+            for slot in m.texture_slots_mut() {
                 if slot.is_some_and(|t| t.texture >= n) {
                     *slot = None;
                 }

@@ -150,14 +150,7 @@ impl LoadedScene {
         let mat_base = self.materials.len() as u32;
         let tex_base = self.textures.len() as u32;
         for m in &mut other.materials {
-            for slot in [
-                &mut m.base_color_texture,
-                &mut m.metallic_roughness_texture,
-                &mut m.normal_texture,
-                &mut m.emissive_texture,
-                &mut m.specular_texture,
-                &mut m.specular_color_texture,
-            ] {
+            for slot in m.texture_slots_mut() {
                 if let Some(t) = slot {
                     t.texture += tex_base;
                 }

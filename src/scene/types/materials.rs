@@ -147,6 +147,21 @@ pub struct VolumeDesc {
     pub attenuation_color: [f32; 3],
 }
 
+impl Material {
+    /// Every texture slot, mutable (for rebasing or validating texture indices): base
+    /// colour, metallic-roughness, normal, emissive, specular strength, specular colour.
+    pub fn texture_slots_mut(&mut self) -> [&mut Option<TextureRef>; 6] {
+        [
+            &mut self.base_color_texture,
+            &mut self.metallic_roughness_texture,
+            &mut self.normal_texture,
+            &mut self.emissive_texture,
+            &mut self.specular_texture,
+            &mut self.specular_color_texture,
+        ]
+    }
+}
+
 impl Default for Material {
     /// The glTF default material (white, metallic 1, roughness 1), as the spec mandates
     /// for primitives without a material.
