@@ -19,18 +19,22 @@ use common::chi2::*;
 use common::scenes::*;
 use glam::{Mat4, Vec3};
 
-/// Least energy one interaction with rough glass (α = 0.09, η = 1.5) keeps, in importance
-/// units, over the tested angles: measured 0.872 from inside at θ = 1.45 rad (total
-/// internal reflection at grazing incidence, where Smith masking removes most); 0.97–0.999
-/// at the other angles. The bound leaves 0.7 % for quasi-Monte-Carlo noise.
-const MIN_ROUGH_ENERGY: f64 = 0.865;
+/// How far one energy-compensated interaction with rough glass may be from 1, in
+/// importance units: the albedo table's stratified estimates and trilinear lookup
+/// (`brume::bsdf::dielectric_albedo`: ~5e-3, ~1e-2 near total internal reflection) plus the
+/// quasi-Monte-Carlo noise of 1e5 samples (2e-3). Without the compensation one interaction
+/// from inside at θ = 1.45 rad kept 0.872.
+const ROUGH_ENERGY_TOL: f64 = 0.02;
 
-/// Energy a rough glass sphere may lose in the furnace: most paths meet 2–3 interfaces,
-/// nearly all at the non-grazing angles where one interaction keeps ≥ 0.985 (measured by
-/// `rough_glass_keeps_energy`), so ≤ 5 % (measured: 4.0 %). This is the known deficit of
-/// single-scattering microfacet models; multiple-scattering compensation (Kulla & Conty
-/// 2017) is not implemented.
-const ROUGH_SPHERE_LOSS: f64 = 0.05;
+/// How far the rough glass sphere's furnace may be from 1: paths meet 2–3 interfaces,
+/// nearly all away from grazing where the table is within ~5e-3 (measured: 0.994;
+/// 0.960 without compensation).
+const ROUGH_SPHERE_TOL: f64 = 0.015;
+
+/// The same at roughness 0.7 (α = 0.49): more interactions at grazing angles, where the
+/// table bends fastest and albedo scaling redistributes the lost light least like the
+/// real multiple scattering (measured: 0.982 ± 0.002).
+const VERY_ROUGH_SPHERE_TOL: f64 = 0.03;
 
 fn dir(theta: f32, phi: f32) -> Vec3 {
     Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
@@ -106,12 +110,14 @@ fn render(scene: LoadedScene, camera: Camera, spp: u32, size: u32) -> (Developed
 #[test]
 fn glass_sphere_white_furnace() {
     // (roughness, tolerance): the smooth sphere conserves energy exactly, so ±0.5 % is
-    // noise only (se < 0.1 %). Rough GGX without multiple-scattering compensation loses
-    // the energy of microfacet inter-reflections (Heitz et al. 2016): at roughness 0.3
-    // (α = 0.09) up to ROUGH_SPHERE_LOSS goes; never more than 1 may come out.
-    let rough_lo = 1.0 - ROUGH_SPHERE_LOSS;
+    // noise only (se < 0.1 %). Rough GGX loses the energy of microfacet inter-reflections
+    // (Heitz et al. 2016); the albedo-scaling compensation returns it up to the table's
+    // error (ROUGH_SPHERE_TOL).
+    let rough_lo = 1.0 - ROUGH_SPHERE_TOL;
     // (roughness, lower bound, largest standard error that keeps the bound meaningful).
-    for (roughness, lo, max_se) in [(0.0f32, 0.995, 1e-3), (0.3, rough_lo, 5e-3)] {
+    for (roughness, lo, max_se) in
+        [(0.0f32, 0.995, 1e-3), (0.3, rough_lo, 5e-3), (0.7, 1.0 - VERY_ROUGH_SPHERE_TOL, 5e-3)]
+    {
         let sphere = flat_sphere(1.0, 48, 96, 0);
         let mut s = scene(vec![sphere], vec![glass(roughness, true)]);
         s.materials[0].double_sided = true;
@@ -170,7 +176,8 @@ fn absorbing_glass_slab_matches_closed_form() {
 }
 
 /// Energy kept by one interaction with rough glass (reflection + transmission, importance
-/// units: transmitted weights × η'² undo the radiance scaling), for the furnace tolerance.
+/// units: transmitted weights × η'² undo the radiance scaling): 1 up to the compensation
+/// table's error, at every angle, from outside and inside.
 #[test]
 fn rough_glass_keeps_energy() {
     let b = DielectricBsdf::new(1.5, 0.09, SampledSpectrum::ONE, false);
@@ -192,15 +199,10 @@ fn rough_glass_keeps_energy() {
             }
             let e = sum / n as f64;
             eprintln!("rough glass α 0.09 θ {theta} wo.z {:.2}: energy {e:.4}", wo.z);
-            // Never a gain (0.2 %: quasi-Monte-Carlo noise of 1e5 samples).
-            assert!(e <= 1.0 + 2e-3, "θ {theta}: gains energy {e}");
+            assert!((e - 1.0).abs() <= ROUGH_ENERGY_TOL, "θ {theta}, wo.z {}: energy {e}", wo.z);
             record.push(e);
         }
     }
-    // Single-scattering GGX loses the microfacet inter-reflections: at α = 0.09 at most a
-    // few per cent, most from inside near the critical angle. The furnace test's
-    // tolerance rests on this bound.
-    let worst = record.iter().cloned().fold(1.0f64, f64::min);
-    eprintln!("rough glass α 0.09: worst energy {worst:.4}");
-    assert!(worst >= MIN_ROUGH_ENERGY, "rough glass loses more than assumed: {worst}");
+    let worst = record.iter().map(|e| (e - 1.0).abs()).fold(0.0f64, f64::max);
+    eprintln!("rough glass α 0.09: largest deviation from 1: {worst:.4}");
 }

@@ -4,6 +4,11 @@
 //! Rough Surfaces", eqs. 20–21 and 38–41, with visible-normal sampling), plus the thin-walled
 //! variant glTF prescribes when a transmissive material has no KHR_materials_volume.
 //!
+//! Rough solid interfaces are energy-compensated by albedo scaling (Turquin 2019): the
+//! lobe is divided by its own single-scattering energy E(μo, α, η) from
+//! [`super::dielectric_albedo`], so the light lost to microfacet inter-reflections comes
+//! back with the first bounce's shape and R/T split.
+//!
 //! Frame: +Z is the shading normal on the side of the *outside* medium as far as `eta` is
 //! concerned: `eta = n_below / n_above` is the relative index of refraction across the
 //! interface for light going from +Z into −Z. Directions on either side are accepted.
@@ -107,8 +112,30 @@ impl DielectricBsdf {
         self.lobe(wo, wi).map_or(0.0, |(_, p)| p)
     }
 
-    /// f and pdf of a rough interface for the pair (`wo`, `wi`).
+    /// Energy compensation of a rough, solid (not thin-walled) interface for `wo`: `1/E`,
+    /// with E the single-scattering energy of [`super::dielectric_albedo`] (albedo scaling,
+    /// Turquin 2019). 1 for thin-walled interfaces (not compensated).
+    #[inline]
+    fn compensation(&self, wo: Vec3) -> f32 {
+        if self.thin {
+            return 1.0;
+        }
+        let eta = if wo.z > 0.0 { self.eta } else { 1.0 / self.eta };
+        let e =
+            super::dielectric_albedo::DIELECTRIC_ALBEDO.e(wo.z.abs(), self.distrib.alpha_x, eta);
+        // E ≥ 0.30 everywhere on the table's range (worst: inside, grazing, α = 1); the
+        // floor only guards a corrupt lookup against an unbounded scale.
+        1.0 / e.max(0.25)
+    }
+
+    /// f and pdf of a rough interface for the pair (`wo`, `wi`), energy-compensated.
+    #[inline]
     fn lobe(&self, wo: Vec3, wi: Vec3) -> Option<(SampledSpectrum, f32)> {
+        self.lobe_raw(wo, wi).map(|(f, pdf)| (f * self.compensation(wo), pdf))
+    }
+
+    /// f and pdf of a rough interface for the pair (`wo`, `wi`), single scattering only.
+    fn lobe_raw(&self, wo: Vec3, wi: Vec3) -> Option<(SampledSpectrum, f32)> {
         let (co, ci) = (wo.z, wi.z);
         if co == 0.0 || ci == 0.0 {
             return None;
@@ -184,6 +211,21 @@ impl DielectricBsdf {
     /// refraction (or straight transmission when thin-walled). `u_lobe` picks the lobe, `u`
     /// the microfacet normal.
     pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        self.sample_with(wo, u_lobe, u, true)
+    }
+
+    /// [`Self::sample`] of the single-scattering lobe (no energy compensation), for the
+    /// albedo table.
+    pub(crate) fn sample_uncompensated(
+        &self,
+        wo: Vec3,
+        u_lobe: f32,
+        u: Vec2,
+    ) -> Option<BsdfSample> {
+        self.sample_with(wo, u_lobe, u, false)
+    }
+
+    fn sample_with(&self, wo: Vec3, u_lobe: f32, u: Vec2, compensate: bool) -> Option<BsdfSample> {
         if wo.z == 0.0 || !wo.is_finite() {
             return None;
         }
@@ -214,7 +256,7 @@ impl DielectricBsdf {
         if reflect_lobe != (wi.z * wo.z > 0.0) || wi.z == 0.0 {
             return None;
         }
-        let (fv, pdf) = self.lobe(wo, wi)?;
+        let (fv, pdf) = if compensate { self.lobe(wo, wi)? } else { self.lobe_raw(wo, wi)? };
         if !(pdf > 0.0) || !pdf.is_finite() {
             return None;
         }

@@ -10,6 +10,7 @@
 //! [`Bsdf`] is a closed enum dispatched by `match`.
 
 mod dielectric;
+pub mod dielectric_albedo;
 mod diffuse;
 pub mod fresnel;
 pub mod ggx_albedo;
