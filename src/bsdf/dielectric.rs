@@ -112,13 +112,15 @@ impl DielectricBsdf {
         self.lobe(wo, wi).map_or(0.0, |(_, p)| p)
     }
 
-    /// Energy compensation of a rough, solid (not thin-walled) interface for `wo`: `1/E`,
-    /// with E the single-scattering energy of [`super::dielectric_albedo`] (albedo scaling,
-    /// Turquin 2019). 1 for thin-walled interfaces (not compensated).
+    /// Energy compensation of a rough interface for `wo`: `1/E`, with E the
+    /// single-scattering energy (albedo scaling, Turquin 2019). Solid: E from
+    /// [`super::dielectric_albedo`]. Thin-walled: every microfacet returns R' + T' = 1, so E
+    /// is the F = 1 GGX albedo of [`super::ggx_albedo`].
     #[inline]
     fn compensation(&self, wo: Vec3) -> f32 {
         if self.thin {
-            return 1.0;
+            let e = super::ggx_albedo::GGX_ALBEDO.e(wo.z.abs(), self.distrib.alpha_x);
+            return 1.0 / e.max(0.25);
         }
         let eta = if wo.z > 0.0 { self.eta } else { 1.0 / self.eta };
         let e =
@@ -373,14 +375,32 @@ mod tests {
             let a = albedo(&smooth, dir(theta), 2_000);
             assert!((a - 1.0).abs() < 1e-4, "smooth θ {theta}: albedo {a}");
         }
-        // Rough: the thin wall mirrors its reflection lobe to the far side, so its albedo is
-        // the single-scattering GGX albedo (0.877 at α = 0.3): no energy appears or goes
-        // beyond the microfacet model's own loss. 1 % covers both estimates' noise.
-        for alpha in [0.05f32, 0.3] {
+        // Rough: the thin wall mirrors its reflection lobe to the far side, so its single-
+        // scattering albedo is the F = 1 GGX albedo (0.877 at α = 0.3, checked here against
+        // an independent estimate), and the compensation divides exactly that out: albedo 1.
+        // 1 % covers both estimates' noise and the albedo table's lookup error.
+        for alpha in [0.05f32, 0.3, 0.8] {
             let b = DielectricBsdf::new(1.5, alpha, SampledSpectrum::ONE, true);
-            let a = albedo(&b, Vec3::Z, 50_000) as f64;
+            let raw = {
+                let mut sum = 0.0f64;
+                let n = 50_000;
+                for i in 0..n {
+                    let mut s = Sampler::new(3, 4, i, 9);
+                    let (ul, u) = (s.next_1d(), s.next_2d());
+                    if let Some(bs) = b.sample_uncompensated(Vec3::Z, ul, u) {
+                        sum += (bs.f[0] * bs.wi.z.abs() / bs.pdf) as f64;
+                    }
+                }
+                sum / n as f64
+            };
             let want = ggx_albedo_normal_incidence(alpha as f64);
-            assert!((a - want).abs() < 0.01, "α {alpha}: albedo {a}, GGX {want}");
+            assert!((raw - want).abs() < 0.01, "α {alpha}: single scattering {raw}, GGX {want}");
+            let a = albedo(&b, Vec3::Z, 50_000) as f64;
+            assert!((a - 1.0).abs() < 0.01, "α {alpha}: compensated albedo {a}");
+            for theta in [0.6f32, 1.3] {
+                let a = albedo(&b, dir(theta), 50_000) as f64;
+                assert!((a - 1.0).abs() < 0.015, "α {alpha}, θ {theta}: compensated albedo {a}");
+            }
         }
     }
 
