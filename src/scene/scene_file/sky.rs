@@ -76,48 +76,15 @@ impl SkySection {
 }
 
 /// `[sun]`: where the sun is. Exactly one position: `elevation_deg` (+ `azimuth_deg`),
-/// `direction`, or `date` + `time_utc` / `hour_utc` + `latitude` + `longitude`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SunSection {
-    /// Elevation above the horizon, degrees, [−90, 90].
-    pub elevation_deg: Option<f32>,
-    /// Azimuth from +X toward +Z, degrees (default 0; with `elevation_deg`).
-    pub azimuth_deg: Option<f32>,
-    /// Direction *towards* the sun (world, +Y up), non-zero; normalised.
-    pub direction: Option<[f32; 3]>,
-    /// Date `YYYY-MM-DD` (Gregorian, years −2000..=6000).
-    pub date: Option<String>,
-    /// UTC time of day `HH:MM` or `HH:MM:SS` (or give `hour_utc`).
-    pub time_utc: Option<String>,
-    /// UTC time of day in hours, [0, 24) (or give `time_utc`).
-    pub hour_utc: Option<f64>,
-    /// Latitude, degrees north, [−90, 90].
-    pub latitude: Option<f64>,
-    /// Longitude, degrees east, [−180, 180].
-    pub longitude: Option<f64>,
-    /// Apparent angular diameter, degrees, (0, 20] (default 0.5358).
-    pub angular_diameter_deg: Option<f32>,
-    /// False: the sky without its sun disc / sun light (default true).
-    pub enabled: Option<bool>,
-}
+/// `direction`, or `date` + `time_utc` / `hour_utc` + `latitude` + `longitude`; also
+/// `angular_diameter_deg` and `enabled`. The section deserialises straight into the
+/// shared [`SunParams`], whose fields document each key's range.
+pub type SunSection = SunParams;
 
-impl SunSection {
-    /// The sun, validated (see [`crate::scene::sky_spec`]); error keys are `sun.<key>`.
+impl SunParams {
+    /// The `[sun]` section, validated (see [`crate::scene::sky_spec`]); error keys are
+    /// `sun.<key>`.
     pub fn to_sun_desc(&self) -> Result<SunDesc, K> {
-        SunParams {
-            elevation_deg: self.elevation_deg,
-            azimuth_deg: self.azimuth_deg,
-            direction: self.direction,
-            date: self.date.clone(),
-            time_utc: self.time_utc.clone(),
-            hour_utc: self.hour_utc,
-            latitude_deg: self.latitude,
-            longitude_deg: self.longitude,
-            angular_diameter_deg: self.angular_diameter_deg,
-            enabled: self.enabled,
-        }
-        .build(&SUN_TOML_KEYS)
-        .map_err(sky_err("sun"))
+        self.build(&SUN_TOML_KEYS).map_err(sky_err("sun"))
     }
 }

@@ -5,8 +5,11 @@ use super::{DEFAULT_SUN_AZIMUTH_DEG, MAX_SUN_ANGULAR_DIAMETER_DEG, MAX_YEAR, MIN
 use crate::scene::types::*;
 use glam::Vec3;
 
-/// Sun parameters as a syntax gave them (`None` = not given), before validation.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// Sun parameters as a syntax gave them (`None` = not given), before validation. A scene
+/// file's `[sun]` deserialises straight into it (its keys are the field names, but
+/// `latitude` / `longitude`); the other syntaxes fill it by their own key names.
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SunParams {
     /// Elevation above the horizon, degrees, [−90, 90].
     pub elevation_deg: Option<f32>,
@@ -21,8 +24,10 @@ pub struct SunParams {
     /// UTC time of day in hours, [0, 24).
     pub hour_utc: Option<f64>,
     /// Latitude, degrees north, [−90, 90].
+    #[serde(rename = "latitude")]
     pub latitude_deg: Option<f64>,
     /// Longitude, degrees east, [−180, 180].
+    #[serde(rename = "longitude")]
     pub longitude_deg: Option<f64>,
     /// Apparent angular diameter, degrees, (0, 20].
     pub angular_diameter_deg: Option<f32>,
