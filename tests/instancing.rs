@@ -155,6 +155,11 @@ fn rays_match_flattened(mesh: Arc<MeshData>) {
                     continue;
                 }
                 let (sa, sb) = (inst.surface(&a), flat.surface(&b));
+                // Both surfaces come from the same world vertices (one transformed per hit,
+                // one at build), so they differ by f32 rounding only: ~1e-6 m on this ~20 m
+                // grid, 1e-4 in normals and relative area. The bounds are 100–1000× that, and
+                // a wrong transform, winding or attribute index misses them by far more
+                // (normals flip, UVs jump by ≥ 1/17).
                 assert!((sa.p - sb.p).length() < 1e-3, "p {:?} vs {:?}", sa.p, sb.p);
                 assert!(sa.ng.dot(sb.ng) > 0.9999, "ng {:?} vs {:?}", sa.ng, sb.ng);
                 assert!(sa.ns.dot(sb.ns) > 0.9999, "ns {:?} vs {:?}", sa.ns, sb.ns);
@@ -268,6 +273,9 @@ fn instanced_emitters_are_light_sampled_consistently() {
             && (q - sg.p).length() < 1e-4
         {
             assert!(
+                // The same formula at two points ≤ 1e-4 m apart on a 0.3 m sphere (the sample
+                // and its re-intersection): 1e-3 relative covers the rounding; a wrong
+                // instance → light map gives another triangle's area and selection pmf.
                 (pdf - ls.pdf).abs() <= 1e-3 * ls.pdf,
                 "MIS pdf {pdf} vs sampling pdf {} on instance {}",
                 ls.pdf,

@@ -38,11 +38,6 @@ impl Instance {
         Some(Self { to_world: ToWorld { xf, normal, flip: det < 0.0 }, to_local, prototype })
     }
 
-    /// Local → world of this instance.
-    pub fn transform(&self) -> Mat4 {
-        Mat4::from(self.to_world.xf)
-    }
-
     /// `ray` carried into local space, and the parameter offset `dt` to add to local `t`
     /// values to get world ones.
     ///
@@ -55,8 +50,8 @@ impl Instance {
         let m = self.to_local.matrix3;
         let o = self.to_local.transform_point3a(Vec3A::from(ray.o));
         let d = m * Vec3A::from(ray.d);
-        let abs = glam::Mat3A::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs());
-        let o_error = (abs * Vec3A::from(ray.o).abs() + self.to_local.translation.abs()) * gamma(3);
+        let o_error =
+            (m.abs() * Vec3A::from(ray.o).abs() + self.to_local.translation.abs()) * gamma(3);
         let len2 = d.length_squared();
         let dt = if len2 > 0.0 { d.abs().dot(o_error) / len2 } else { 0.0 };
         let dt = if dt.is_finite() && dt < ray.t_max { dt } else { 0.0 };

@@ -234,13 +234,11 @@ impl SceneGeometry {
         // Prototypes, one per shared mesh, in first-use order.
         let mut prototype_of: HashMap<*const MeshData, u32> = HashMap::new();
         let mut prototypes = Vec::new();
-        let mut meshes = Vec::new();
         let mut instances = Vec::new();
         for p in shared {
             let key = Arc::as_ptr(&p.mesh);
             let id = *prototype_of.entry(key).or_insert_with(|| {
                 prototypes.push(prims::build_prototype(&p.mesh, &mut build_time));
-                meshes.push(Arc::clone(&p.mesh));
                 (prototypes.len() - 1) as u32
             });
             let proto = &prototypes[id as usize];
@@ -257,7 +255,7 @@ impl SceneGeometry {
         // the transformed prototype box beyond that.
         let start = std::time::Instant::now();
         let vertex_work: usize =
-            instances.iter().map(|i| meshes[i.prototype as usize].positions.len()).sum();
+            instances.iter().map(|i| 3 * prototypes[i.prototype as usize].triangle_count).sum();
         let exact = vertex_work <= 20_000_000;
         let boxes: Vec<obvhs::aabb::Aabb> = instances
             .iter()
@@ -276,13 +274,7 @@ impl SceneGeometry {
                     }
                 } else {
                     let (l, h) = prototypes[inst.prototype as usize].bounds;
-                    for c in 0..8 {
-                        add(Vec3::select(
-                            glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0),
-                            h,
-                            l,
-                        ));
-                    }
+                    crate::geometry::box_corners(l, h).into_iter().for_each(&mut add);
                 }
                 lo = lo.min(a);
                 hi = hi.max(b);
@@ -395,11 +387,6 @@ impl SceneGeometry {
     #[inline]
     pub fn instance_prototype(&self, inst: u32) -> u32 {
         self.instances[inst as usize].prototype
-    }
-
-    /// Local → world transform of instance `inst`.
-    pub fn instance_transform(&self, inst: u32) -> Mat4 {
-        self.instances[inst as usize].transform()
     }
 
     /// Number of triangles of prototype `proto`.

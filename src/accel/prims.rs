@@ -391,9 +391,7 @@ impl PrimBvh {
             None => (local[0], local[1], local[2], Vec3::ZERO),
             Some(w) => {
                 let pl = local[0] * b[0] + local[1] * b[1] + local[2] * b[2];
-                let m = w.xf.matrix3;
-                let abs = glam::Mat3A::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs());
-                let err = (abs * Vec3A::from(pl.abs()) + w.xf.translation.abs())
+                let err = (w.xf.matrix3.abs() * Vec3A::from(pl.abs()) + w.xf.translation.abs())
                     * crate::geometry::gamma(3);
                 let t = |p: Vec3| Vec3::from(w.xf.transform_point3a(p.into()));
                 (t(local[0]), t(local[1]), t(local[2]), Vec3::from(err))

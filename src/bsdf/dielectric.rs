@@ -109,7 +109,8 @@ impl DielectricBsdf {
         if self.is_smooth() {
             return 0.0;
         }
-        self.lobe(wo, wi).map_or(0.0, |(_, p)| p)
+        // The energy compensation scales f only; the pdf is the single-scattering one.
+        self.lobe_raw(wo, wi).map_or(0.0, |(_, p)| p)
     }
 
     /// Energy compensation of a rough interface for `wo`: `1/E`, with E the

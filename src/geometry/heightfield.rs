@@ -162,8 +162,7 @@ impl HeightField {
         let (lo, hi) = self.local_bounds();
         let Some(f) = self.frame else { return (lo, hi) };
         let (mut a, mut b) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for c in 0..8 {
-            let corner = Vec3::select(glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0), hi, lo);
+        for corner in super::shape::box_corners(lo, hi) {
             let (p, err) = f.to_world_point(corner);
             a = a.min(p - err);
             b = b.max(p + err);

@@ -12,5 +12,7 @@ pub use ray::{
     Ray, SHADOW_EPSILON, gamma, next_float_down, next_float_up, offset_ray_origin, spawn_ray,
     spawn_ray_between, spawn_ray_to,
 };
-pub use shape::{Cuboid, Disc, Plane, RigidFrame, Shape, ShapeHit, ShapeSurface, Sphere};
+pub use shape::{
+    Cuboid, Disc, Plane, RigidFrame, Shape, ShapeHit, ShapeSurface, Sphere, box_corners,
+};
 pub use triangle::{ShearedRay, TriangleHit, barycentric_point_error};

@@ -63,7 +63,7 @@ impl RigidFrame {
     /// |R|: the rotation with absolute entries (carries error bounds through it).
     #[inline]
     pub fn rot_abs(&self) -> Mat3 {
-        Mat3::from_cols(self.rot.x_axis.abs(), self.rot.y_axis.abs(), self.rot.z_axis.abs())
+        self.rot.abs()
     }
 
     /// Local → world point, with the absolute error bound of the rounding of the transform
@@ -71,9 +71,7 @@ impl RigidFrame {
     #[inline]
     pub fn to_world_point(&self, l: Vec3) -> (Vec3, Vec3) {
         let p = self.origin + self.rot * l;
-        let abs_rot =
-            Mat3::from_cols(self.rot.x_axis.abs(), self.rot.y_axis.abs(), self.rot.z_axis.abs());
-        let err = (abs_rot * l.abs() + self.origin.abs()) * gamma(4);
+        let err = (self.rot_abs() * l.abs() + self.origin.abs()) * gamma(4);
         (p, err)
     }
 
@@ -470,10 +468,16 @@ impl Shape {
     }
 }
 
+/// The eight corners of the axis-aligned box [`lo`, `hi`].
+pub fn box_corners(lo: Vec3, hi: Vec3) -> [Vec3; 8] {
+    std::array::from_fn(|c| {
+        Vec3::select(glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0), hi, lo)
+    })
+}
+
 /// Axis-aligned world bounds (min, max) of a box of half extents `half` in `frame`.
 pub fn frame_box_bounds(frame: &RigidFrame, half: Vec3) -> (Vec3, Vec3) {
-    let r = frame.rot;
-    let ext = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs()) * half;
+    let ext = frame.rot_abs() * half;
     // Pad by the transform's rounding so the box really contains the surface.
     let pad = (ext + frame.origin.abs()) * gamma(4);
     (frame.origin - ext - pad, frame.origin + ext + pad)
