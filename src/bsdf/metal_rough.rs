@@ -192,13 +192,17 @@ impl MetalRoughBsdf {
     /// below the horizon. Never negative or NaN.
     #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> SampledSpectrum {
+        self.eval_with(&self.params(), wo, wi)
+    }
+
+    #[inline]
+    fn eval_with(&self, p: &Params, wo: Vec3, wi: Vec3) -> SampledSpectrum {
         if !(wo.z > 0.0 && wi.z > 0.0) {
             return SampledSpectrum::ZERO;
         }
         let Some(h) = (wo + wi).try_normalize() else {
             return SampledSpectrum::ZERO;
         };
-        let p = self.params();
         let voh = clamp01(wo.dot(h));
         // specular_brdf(α) = V·D (Appendix B.3.2–B.3.4), V = G₂/(4|n·l||n·v|).
         let s = p.distrib.d(h) * p.distrib.visibility(wo, wi);
@@ -227,14 +231,19 @@ impl MetalRoughBsdf {
     /// horizon. Independent of wavelength.
     #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let p = self.params();
+        self.pdf_with(&p, self.specular_probability_with(&p, wo), wo, wi)
+    }
+
+    /// [`Self::pdf`] with the parameters and the specular probability for `wo` known.
+    #[inline]
+    fn pdf_with(&self, p: &Params, ps: f32, wo: Vec3, wi: Vec3) -> f32 {
         if !(wo.z > 0.0 && wi.z > 0.0) {
             return 0.0;
         }
         let Some(h) = (wo + wi).try_normalize() else {
             return 0.0;
         };
-        let p = self.params();
-        let ps = self.specular_probability_with(&p, wo);
         let voh = wo.dot(h);
         let pdf_spec = if voh > 0.0 { p.distrib.d_visible(wo, h) / (4.0 * voh) } else { 0.0 };
         let pdf = ps * pdf_spec + (1.0 - ps) * cosine_hemisphere_pdf(wi.z);
@@ -261,11 +270,12 @@ impl MetalRoughBsdf {
         if !(wi.z > 0.0) {
             return None;
         }
-        let pdf = self.pdf(wo, wi);
+        // One parameter set and lobe probability for the sample, its pdf and its value.
+        let pdf = self.pdf_with(&p, ps, wo, wi);
         if !(pdf > 0.0) {
             return None;
         }
-        Some(BsdfSample { f: self.eval(wo, wi), wi, pdf, specular: false })
+        Some(BsdfSample { f: self.eval_with(&p, wo, wi), wi, pdf, specular: false })
     }
 }
 
