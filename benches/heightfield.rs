@@ -95,6 +95,8 @@ fn terrain_mesh() -> MeshData {
         normals: vec![Vec3::Y; len],
         uvs: vec![Vec2::ZERO; len],
         tangents: vec![],
+        uvs1: vec![],
+        colors: vec![],
         indices,
         material: 0,
     }

@@ -57,3 +57,58 @@ fn cornell_box(b: Bencher, threads: usize) {
 fn damaged_helmet(b: Bencher, threads: usize) {
     bench_scene(b, "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb", threads);
 }
+
+/// Per-sample cost of the light sampler (issue: the light BVH may cost no scene more than
+/// 3 % per sample): the same scenes, one thread, with `bvh` (default) and `power`. The
+/// Cornell box has two emissive triangles (a two-leaf BVH), DamagedHelmet one default sun
+/// (the one-light path), fogfield a sun and sky in fog (infinite lights only).
+#[divan::bench(args = ["bvh", "power"], sample_count = 7, sample_size = 1)]
+fn light_sampler_cornell_box(b: Bencher, sampler: &str) {
+    bench_sampler(b, "obj/cornell-box/CornellBox-Original.obj", sampler);
+}
+
+#[divan::bench(args = ["bvh", "power"], sample_count = 7, sample_size = 1)]
+fn light_sampler_damaged_helmet(b: Bencher, sampler: &str) {
+    bench_sampler(b, "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb", sampler);
+}
+
+#[divan::bench(args = ["bvh", "power"], sample_count = 7, sample_size = 1)]
+fn light_sampler_fogfield(b: Bencher, sampler: &str) {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/peers/scenes/fogfield.glb");
+    if !p.exists() {
+        eprintln!("skipping: fogfield.glb not found (needs ../shared/peers)");
+        return;
+    }
+    bench_sampler_path(b, &p, sampler, 64, 36);
+}
+
+fn bench_sampler(b: Bencher, rel: &str, sampler: &str) {
+    let Some(path) = shared(rel) else {
+        eprintln!("skipping: {rel} not found (needs ../shared/assets)");
+        return;
+    };
+    bench_sampler_path(b, &path, sampler, 128, 128);
+}
+
+fn bench_sampler_path(b: Bencher, path: &std::path::Path, sampler: &str, w: u32, h: u32) {
+    let loaded = brume::scene::load_asset(path).expect("asset loads");
+    let light_sampler = brume::lights::LightSampler::from_name(sampler).expect("sampler name");
+    b.counter(ItemsCount::new((w * h * SPP) as usize))
+        .with_inputs(|| {
+            let mut r = Renderer::new(RenderSettings {
+                width: w,
+                height: h,
+                spp: SPP,
+                threads: 1,
+                light_sampler,
+                ..Default::default()
+            });
+            r.set_scene(loaded.clone());
+            r.prepare().expect("prepare");
+            r
+        })
+        .bench_local_values(|mut r| {
+            while r.render_pass().expect("pass") {}
+            r
+        });
+}

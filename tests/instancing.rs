@@ -11,7 +11,7 @@ use brume::accel::{Instancing, NO_INSTANCE, Placement, SceneGeometry};
 use brume::app::{CameraOverride, DevelopedImage, Geometry, Lights, RenderSettings, Renderer};
 use brume::camera::Camera;
 use brume::geometry::{Ray, spawn_ray};
-use brume::lights::LightSet;
+use brume::lights::{LightContext, LightSet};
 use brume::material::{EmissiveUnits, MaterialTable};
 use brume::scene::{LoadedScene, Material, MeshData, MeshInstance};
 use brume::spectral::SampledWavelengths;
@@ -258,16 +258,21 @@ fn instanced_emitters_are_light_sampled_consistently() {
     let mut rng = Rng(7);
     let mut checked = 0;
     for _ in 0..4000 {
-        let Some(ls) =
-            set.sample(p, rng.next(), Vec2::new(rng.next(), rng.next()), &lambda, &g, &materials)
-        else {
+        let Some(ls) = set.sample(
+            &LightContext::medium(p),
+            rng.next(),
+            Vec2::new(rng.next(), rng.next()),
+            &lambda,
+            &g,
+            &materials,
+        ) else {
             continue;
         };
         let Some(h) = g.intersect(&Ray::new(p, ls.wi)) else { continue };
         let sg = g.surface(&h);
         // The sampled point may be hidden behind another triangle of the same closed
         // mesh or another instance; compare where the ray reaches the emitter first.
-        let pdf = set.emitter_pdf(&h, &g, p, &sg);
+        let pdf = set.emitter_pdf(&h, &g, &LightContext::medium(p), &sg);
         assert!(h.inst != NO_INSTANCE && pdf > 0.0, "hit an emitter instance");
         if let brume::lights::ShadowTarget::Surface { p: q, .. } = ls.target
             && (q - sg.p).length() < 1e-4

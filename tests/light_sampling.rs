@@ -7,7 +7,7 @@ mod common;
 use std::sync::Arc;
 
 use brume::accel::{Placement, SceneGeometry};
-use brume::lights::LightSet;
+use brume::lights::{LightContext, LightSampler, LightSet};
 use brume::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
 use brume::scene::{Light, LightKind, Material, MeshData};
 use brume::spectral::{
@@ -107,13 +107,16 @@ fn light_selection_is_proportional_to_power_chi2() {
     ]);
     let materials =
         MaterialTable::new(vec![emissive(100.0), emissive(300.0)], vec![], EmissiveUnits::Nits);
-    let lights = LightSet::build(
+    let lights = LightSet::build_with_sampler(
         &[point(10.0, Vec3::Y), point(40.0, Vec3::X), point(5.0, Vec3::Z)],
         &geometry,
         &materials,
         None,
         None,
+        LightSampler::Power,
     );
+    // The power sampler ignores where the shading point is.
+    let ctx = LightContext::medium(Vec3::new(3.0, -2.0, 1.0));
     assert_eq!(lights.len(), 5);
     // Power of an isotropic point light: 4π I; of a one-sided Lambertian emitter: π L A.
     let pi = std::f32::consts::PI;
@@ -127,7 +130,7 @@ fn light_selection_is_proportional_to_power_chi2() {
     ];
     let total: f32 = expected.iter().sum();
     for (i, e) in expected.iter().enumerate() {
-        let pmf = lights.selection_pmf(i);
+        let pmf = lights.pmf(&ctx, i);
         // The triangle order in the light list follows the BVH order, so compare as sets.
         // f32 power sums: shares agree to rounding (1e-5 absolute on shares ≥ 0.02).
         let any = expected.iter().any(|x| ((x / total) - pmf).abs() < 1e-5);
@@ -138,8 +141,8 @@ fn light_selection_is_proportional_to_power_chi2() {
         "light_selection",
         &cfg,
         lights.len(),
-        |u, _| lights.select(u.x).map(|(i, _)| i),
-        |i| lights.selection_pmf(i),
+        |u, _| lights.select(&ctx, u.x).map(|(i, _)| i),
+        |i| lights.pmf(&ctx, i),
     )
     .assert_ok();
 }
@@ -159,8 +162,14 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
     let mut rng = brume::sampling::Pcg32::new(3, 1);
     for k in 0..2000 {
         let u = Vec2::new(rng.next_f32(), rng.next_f32());
-        let Some(ls) = lights.sample(p_ref, rng.next_f32(), u, &lambda, &geometry, &materials)
-        else {
+        let Some(ls) = lights.sample(
+            &LightContext::medium(p_ref),
+            rng.next_f32(),
+            u,
+            &lambda,
+            &geometry,
+            &materials,
+        ) else {
             panic!("sample {k} failed for a light facing the point");
         };
         // Find the sampled point on the triangle along wi and ask for the MIS pdf there.
@@ -168,7 +177,7 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
             .intersect(&brume::geometry::Ray::new(p_ref, ls.wi))
             .expect("wi must hit the emitter");
         let sg = geometry.surface(&hit);
-        let pdf = lights.emitter_pdf(&hit, &geometry, p_ref, &sg);
+        let pdf = lights.emitter_pdf(&hit, &geometry, &LightContext::medium(p_ref), &sg);
         assert!(
             // The MIS pdf is recomputed at the re-intersected point, whose f32 position
             // differs from the sampled one by rounding; 1e-3 relative covers that.
@@ -191,7 +200,14 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
         &cfg,
         &PlaneDomain { min: (0.0, 0.0), max: (1.0, 1.0), nx: 21, ny: 21 },
         |u, ul| {
-            let ls = lights.sample(p_ref, ul, u, &lambda, &geometry, &materials)?;
+            let ls = lights.sample(
+                &LightContext::medium(p_ref),
+                ul,
+                u,
+                &lambda,
+                &geometry,
+                &materials,
+            )?;
             let hit = geometry.intersect(&brume::geometry::Ray::new(p_ref, ls.wi))?;
             let p = geometry.surface(&hit).p - tri[0];
             // Solve p = a e1 + b e2 in the triangle's plane.

@@ -7,7 +7,7 @@ use brume::accel::SceneGeometry;
 use brume::app::{CameraOverride, DevelopedImage, Lights, RenderSettings, Renderer};
 use brume::camera::Camera;
 use brume::geometry::{Ray, Shape, Sphere};
-use brume::lights::{LightSet, sample_sphere, sphere_pdf};
+use brume::lights::{LightContext, LightSet, sample_sphere, sphere_pdf};
 use brume::material::{EmissiveUnits, MaterialTable};
 use brume::scene::{LoadedScene, Material, ShapeInstance, ShapeKind};
 use brume::spectral::SampledWavelengths;
@@ -98,14 +98,17 @@ fn light_sample_pdf_matches_emitter_pdf_of_the_hit() {
         let mut rng = brume::sampling::Pcg32::new(3, 7);
         for k in 0..2000 {
             let u = Vec2::new(rng.next_f32(), rng.next_f32());
-            let Some(ls) = lights.sample(p, 0.5, u, &lambda, &g, &materials) else { continue };
+            let Some(ls) = lights.sample(&LightContext::medium(p), 0.5, u, &lambda, &g, &materials)
+            else {
+                continue;
+            };
             let Some(h) = g.intersect(&Ray::new(p, ls.wi)) else {
                 // Rays at the very rim can round past the silhouette (cone sampling is exact
                 // in directions only up to f32 precision); at most a handful.
                 continue;
             };
             let sg = g.surface(&h);
-            let pdf = lights.emitter_pdf(&h, &g, p, &sg);
+            let pdf = lights.emitter_pdf(&h, &g, &LightContext::medium(p), &sg);
             // 1e-3 relative: the same formula evaluated from a slightly different
             // (re-intersected) point.
             assert!(
@@ -152,7 +155,14 @@ fn sphere_light_irradiance_matches_closed_form() {
                 count += 1;
                 // Stratified samples on the unit square.
                 let u = Vec2::new((i as f32 + 0.5) / m as f32, (j as f32 + 0.5) / m as f32);
-                let v = match lights.sample(Vec3::ZERO, 0.5, u, &lambda, &g, &materials) {
+                let v = match lights.sample(
+                    &LightContext::medium(Vec3::ZERO),
+                    0.5,
+                    u,
+                    &lambda,
+                    &g,
+                    &materials,
+                ) {
                     Some(ls) => {
                         let cos = ls.wi.dot(n).max(0.0) as f64;
                         ls.li.average() as f64 * cos / ls.pdf as f64

@@ -26,11 +26,13 @@ pub enum SweepKey {
     /// MIS-combined; the default). Transmittance estimators have no choice: each medium
     /// kind has one (closed form, or ratio tracking for grids).
     MediaEstimator,
+    /// How next-event estimation chooses a light: `bvh`, `power` or `uniform`.
+    LightSampler,
 }
 
 impl SweepKey {
     /// Every key, in the order the report lists them.
-    pub const ALL: [SweepKey; 7] = [
+    pub const ALL: [SweepKey; 8] = [
         SweepKey::Spp,
         SweepKey::MaxDepth,
         SweepKey::MaxVolumeEvents,
@@ -38,6 +40,7 @@ impl SweepKey {
         SweepKey::SkyTable,
         SweepKey::Sky,
         SweepKey::MediaEstimator,
+        SweepKey::LightSampler,
     ];
 
     /// The key as written on the command line and in the CSV.
@@ -50,6 +53,7 @@ impl SweepKey {
             SweepKey::SkyTable => "sky_table",
             SweepKey::Sky => "sky",
             SweepKey::MediaEstimator => "media_estimator",
+            SweepKey::LightSampler => "light_sampler",
         }
     }
 
@@ -130,6 +134,10 @@ impl SweepKey {
                         ));
                     }
                 }
+            }
+            SweepKey::LightSampler => {
+                settings.light_sampler = crate::lights::LightSampler::from_name(value.trim())
+                    .ok_or_else(|| format!("{key}: `{value}` must be bvh, power or uniform"))?;
             }
         }
         Ok(())

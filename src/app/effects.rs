@@ -55,6 +55,8 @@ pub struct Effects {
     pub volume_budget: u32,
     /// The sky, described (None: no sky).
     pub sky: Option<String>,
+    /// How next-event estimation chooses among the lights, in words.
+    pub light_sampler: String,
 }
 
 impl fmt::Display for Effects {
@@ -122,6 +124,9 @@ impl fmt::Display for Effects {
         }
         if let Some(sky) = &self.sky {
             on.push(sky.clone());
+        }
+        if !self.light_sampler.is_empty() && self.light_sampler != "no light" {
+            on.push(format!("light selection: {}", self.light_sampler));
         }
         if on.is_empty() {
             on.push("nothing (empty scene)".into());

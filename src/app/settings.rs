@@ -37,6 +37,9 @@ pub struct RenderSettings {
     /// in addition to distance sampling, MIS-combined (default on; off leaves distance
     /// sampling alone, for comparisons).
     pub equiangular: bool,
+    /// How next-event estimation chooses a light: the light BVH (default), by power, or
+    /// uniformly (see [`crate::lights::LightSampler`]).
+    pub light_sampler: crate::lights::LightSampler,
     /// Whether meshes placed more than once are stored once and instanced through a
     /// two-level BVH (default on; off flattens every copy).
     pub instancing: crate::accel::Instancing,
@@ -85,6 +88,7 @@ impl Default for RenderSettings {
             max_depth: DEFAULT_MAX_DEPTH,
             max_volume_events: u32::MAX,
             equiangular: true,
+            light_sampler: crate::lights::LightSampler::Bvh,
             instancing: crate::accel::Instancing::On,
             keep_sun_lamp: false,
             sky_table: (crate::sky::SkyTable::DEFAULT_WIDTH, crate::sky::SkyTable::DEFAULT_HEIGHT),

@@ -477,12 +477,20 @@ pub fn build_lights(
     camera: Res<ActiveCamera>,
     mut notes: ResMut<BuildNotes>,
     pending_sky: Option<ResMut<PendingSky>>,
+    settings: Res<RenderSettings>,
 ) {
     let mut punctual: Vec<Light> = lights.iter().map(|l| l.0.clone()).collect();
     let bg = background.map(|b| b.0);
     let sky = pending_sky.and_then(|mut p| p.0.take());
     let has_sky = sky.is_some();
-    let mut set = LightSet::build(&punctual, &geometry.0, &materials.0, bg, sky);
+    let mut set = LightSet::build_with_sampler(
+        &punctual,
+        &geometry.0,
+        &materials.0,
+        bg,
+        sky,
+        settings.light_sampler,
+    );
     if !has_sky && needs_default_light(&set, &geometry.0, &materials.0) {
         // A sun from above and behind the camera (and a little to its right).
         let cam = &camera.0;
@@ -500,7 +508,14 @@ pub fn build_lights(
         notes.0.push(format!(
             "no light in the scene: added the default sun ({DEFAULT_SUN_LUX} lux from above-behind the camera)"
         ));
-        set = LightSet::build(&punctual, &geometry.0, &materials.0, bg, None);
+        set = LightSet::build_with_sampler(
+            &punctual,
+            &geometry.0,
+            &materials.0,
+            bg,
+            None,
+            settings.light_sampler,
+        );
     }
     commands.insert_resource(Lights(set));
 }
@@ -610,6 +625,7 @@ pub fn finish_build(
             && !media.0.has_grid()
             && lights.0.has_positional(),
         volume_budget: settings.max_volume_events,
+        light_sampler: lights.0.sampler_description(),
         sky: sky_info.and_then(|s| s.0.clone()),
     };
     commands.insert_resource(effects);

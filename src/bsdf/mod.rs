@@ -144,6 +144,79 @@ impl Bsdf {
     pub fn transmits(&self) -> bool {
         matches!(self, Bsdf::Dielectric(_) | Bsdf::Transmissive(_))
     }
+
+    /// How much of the BSDF is a narrow lobe, in [0, 1]: 0 for a Lambertian surface, 1
+    /// for a mirror-smooth metal. A heuristic for light selection only
+    /// ([`crate::lights::defensive_share`]): the specular share (metallic, else half
+    /// the specular factor; all of a dielectric interface) times (1 − roughness)².
+    #[inline]
+    pub fn glossiness(&self) -> f32 {
+        let lobe = |alpha: f32| {
+            let r = alpha.max(0.0).sqrt().min(1.0);
+            (1.0 - r) * (1.0 - r)
+        };
+        let metal_rough = |b: &MetalRoughBsdf| {
+            let spec = b.metallic + (1.0 - b.metallic) * 0.5 * b.specular;
+            spec.clamp(0.0, 1.0) * lobe(b.alpha)
+        };
+        match self {
+            Bsdf::Diffuse(_) => 0.0,
+            Bsdf::MetalRough(b) => metal_rough(b),
+            Bsdf::Dielectric(d) => lobe(d.distrib.alpha_x.max(d.distrib.alpha_y)),
+            Bsdf::Transmissive(t) => {
+                let d = &t.dielectric;
+                t.weight * lobe(d.distrib.alpha_x.max(d.distrib.alpha_y))
+                    + (1.0 - t.weight) * metal_rough(&t.surface)
+            }
+        }
+    }
+
+    /// The glossy lobe light selection may steer towards: (sharpness λ, weight w) of a
+    /// spherical Gaussian about the mirror direction ([`crate::lights::GlossyLobe`]), or
+    /// `None` for diffuse and delta BSDFs. λ = 1/(2α²) for GGX α (the reflected lobe is
+    /// about twice as wide as the NDF); w is the specular share: metallic, plus a quarter
+    /// of the specular factor of the dielectric part (its Fresnel reflectance at the
+    /// grazing views where highlights matter), or all of a rough dielectric interface.
+    #[inline]
+    pub fn glossy_lobe(&self) -> Option<(f32, f32)> {
+        let lobe = |alpha: f32, w: f32| {
+            let a2 = (alpha * alpha).max(1e-4);
+            let sharpness = (0.5 / a2).min(1e4);
+            // Below λ ≈ 1 the Gaussian is no narrower than the cosine lobe.
+            (sharpness > 1.0 && w > 0.0).then_some((sharpness, w.clamp(0.0, 1.0)))
+        };
+        match self {
+            Bsdf::Diffuse(_) => None,
+            Bsdf::MetalRough(b) => {
+                lobe(b.alpha, b.metallic + (1.0 - b.metallic) * 0.25 * b.specular)
+            }
+            Bsdf::Dielectric(d) if !d.is_smooth() => {
+                lobe(d.distrib.alpha_x.max(d.distrib.alpha_y), 1.0)
+            }
+            Bsdf::Dielectric(_) => None,
+            Bsdf::Transmissive(t) => {
+                let s = &t.surface;
+                lobe(s.alpha, s.metallic + (1.0 - s.metallic) * 0.25 * s.specular)
+            }
+        }
+    }
+
+    /// The IOR ratio η' a refraction from `wo` into the other side crosses (the side of
+    /// `wi` over the side of `wo`), 1 when nothing bends (thin walls, no interface, opaque
+    /// BSDFs). Radiance scales by 1/η'² through the interface, so Russian roulette divides
+    /// that back out (PBR 4e §14.1.2, `etaScale`).
+    #[inline]
+    pub fn refraction_eta(&self, wo: Vec3) -> f32 {
+        let d = match self {
+            Bsdf::Dielectric(d) => d,
+            Bsdf::Transmissive(t) => &t.dielectric,
+            _ => return 1.0,
+        };
+        if d.thin || !(d.eta > 0.0) {
+            return 1.0;
+        }
+        if wo.z > 0.0 { d.eta } else { 1.0 / d.eta }
+    }
 }
 
 impl From<DiffuseBsdf> for Bsdf {

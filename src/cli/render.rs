@@ -53,6 +53,11 @@ pub struct RenderArgs {
     /// copies overlap).
     #[arg(long)]
     pub instancing: Option<String>,
+    /// How next-event estimation chooses a light: `bvh` (default: a light BVH that weighs
+    /// lights by their bounds seen from the shading point), `power` (by power, anywhere)
+    /// or `uniform`.
+    #[arg(long = "light-sampler")]
+    pub light_sampler: Option<String>,
     /// Tone map for the PNG: clamp, reinhard (or reinhard:WHITE), aces, khronos-neutral.
     #[arg(long = "tone-map")]
     pub tone_map: Option<String>,

@@ -66,6 +66,10 @@ pub(super) fn settings_for(
         if let Some(i) = &r.instancing {
             s.instancing = i.parse().map_err(|e: String| bad(format!("render.instancing: {e}")))?;
         }
+        if let Some(v) = &r.light_sampler {
+            s.light_sampler =
+                parse_light_sampler(v).map_err(|e| bad(format!("render.light_sampler: {e}")))?;
+        }
     }
     if let Some(a) = a {
         if let Some(v) = a.width {
@@ -107,6 +111,10 @@ pub(super) fn settings_for(
         }
         if let Some(v) = &a.instancing {
             s.instancing = v.parse().map_err(|e: String| bad(format!("--instancing: {e}")))?;
+        }
+        if let Some(v) = &a.light_sampler {
+            s.light_sampler =
+                parse_light_sampler(v).map_err(|e| bad(format!("--light-sampler: {e}")))?;
         }
         if let Some(v) = a.threads {
             s.threads = v;
@@ -208,4 +216,10 @@ pub(super) fn renderer_for(
     }
     r.set_scene(p.loaded);
     r
+}
+
+/// A `--light-sampler` / `render.light_sampler` value.
+pub(crate) fn parse_light_sampler(v: &str) -> Result<brume::lights::LightSampler, String> {
+    brume::lights::LightSampler::from_name(v.trim())
+        .ok_or_else(|| format!("`{v}` is not a light sampler (expected bvh, power or uniform)"))
 }

@@ -23,7 +23,7 @@ use glam::{Vec2, Vec3};
 use crate::accel::SceneGeometry;
 use crate::bsdf::Bsdf;
 use crate::geometry::{Ray, spawn_ray, spawn_ray_between, spawn_ray_to};
-use crate::lights::{LightSet, ShadowTarget};
+use crate::lights::{LightContext, LightSet, SegmentContext, ShadowTarget};
 use crate::material::{MaterialTable, SurfaceResponse};
 use crate::math::Frame;
 use crate::media::{MediaSet, PathMedia, PhaseFunction, RaySegment};
@@ -125,7 +125,7 @@ fn sample_direct<const MEDIA: bool>(
     scene: &SceneView<'_>,
     media: Option<&PathMedia<'_>>,
     rng: &mut Pcg32,
-    p: Vec3,
+    ctx: &LightContext,
     wo: Vec3,
     scatter: Scatter<'_>,
     r_p: SampledSpectrum,
@@ -134,10 +134,11 @@ fn sample_direct<const MEDIA: bool>(
     sampler: &mut Sampler,
     stats: &mut PathStats,
 ) -> SampledSpectrum {
+    let p = ctx.p;
     let u_light = sampler.next_1d();
     let u_light2 = sampler.next_2d();
     let Some(ls) =
-        scene.lights.sample(p, u_light, u_light2, lambda, scene.geometry, scene.materials)
+        scene.lights.sample(ctx, u_light, u_light2, lambda, scene.geometry, scene.materials)
     else {
         return SampledSpectrum::ZERO;
     };
@@ -190,12 +191,20 @@ fn sample_direct<const MEDIA: bool>(
     let mut weight = 1.0;
     if let (Some(eq), Some(pm), ShadowTarget::Point(q)) = (eq, media, ls.target) {
         // This vertex came from distance sampling; equiangular sampling of the same
-        // segment could have produced it too (see `equiangular_direct`).
+        // segment could have produced it too (see `equiangular_direct`): balance weight
+        // over (light choice × distance), each strategy with its own light pmf.
         let (t0, t1) = eq.seg.hull();
-        let pdf_e = Equiangular::new(eq.seg.o, eq.seg.d, q, t0, t1).map_or(0.0, |e| e.pdf(eq.t));
+        let seg_ctx = SegmentContext { o: eq.seg.o, d: eq.seg.d, t0, t1 };
+        let pmf_e = scene.lights.segment_pmf(&seg_ctx, ls.light as usize);
+        let pdf_e = if pmf_e > 0.0 {
+            pmf_e * Equiangular::new(eq.seg.o, eq.seg.d, q, t0, t1).map_or(0.0, |e| e.pdf(eq.t))
+        } else {
+            0.0
+        };
         if pdf_e > 0.0 {
             let tr = eq.seg.transmittance(pm, eq.t);
-            let p_d = distance_density(eq.r_u_pre, tr, eq.sigma_s);
+            // `ls.pdf` is the light's selection probability here (a delta light).
+            let p_d = ls.pdf * distance_density(eq.r_u_pre, tr, eq.sigma_s);
             weight = p_d / (p_d + pdf_e);
         }
     }
@@ -278,9 +287,12 @@ fn equiangular_direct(
 ) -> SampledSpectrum {
     let u_select = sampler.next_1d();
     let u_t = sampler.next_1d();
-    let Some((index, pmf)) = scene.lights.select(u_select) else { return SampledSpectrum::ZERO };
-    let Some(q) = scene.lights.position(index) else { return SampledSpectrum::ZERO };
     let (t0, t1) = seg.hull();
+    let seg_ctx = SegmentContext { o: seg.o, d: seg.d, t0, t1 };
+    let Some((index, pmf)) = scene.lights.select_for_segment(&seg_ctx, u_select) else {
+        return SampledSpectrum::ZERO;
+    };
+    let Some(q) = scene.lights.position(index) else { return SampledSpectrum::ZERO };
     let Some(eq) = Equiangular::new(seg.o, seg.d, q, t0, t1) else {
         return SampledSpectrum::ZERO;
     };
@@ -294,6 +306,9 @@ fn equiangular_direct(
         return SampledSpectrum::ZERO;
     }
     let p = seg.o + seg.d * t;
+    // The probability that next-event estimation from a distance-sampled vertex at `p`
+    // picks the same light (the other strategy of the balance weight).
+    let pmf_nee = scene.lights.pmf(&LightContext::medium(p), index);
     let Some(ls) = scene.lights.sample_selected(
         index,
         pmf,
@@ -319,9 +334,10 @@ fn equiangular_direct(
     let tr_cam = seg.transmittance(pm, t);
     let wo = -seg.d;
     let mut scattered = SampledSpectrum::ZERO;
+    let p_e = pmf * pdf_t;
     for &(sigma_s, phase) in mp.scatterers() {
-        let p_d = distance_density(r_u, tr_cam, sigma_s);
-        scattered += sigma_s * (phase.eval(wo, ls.wi) * pdf_t / (pdf_t + p_d));
+        let p_d = pmf_nee * distance_density(r_u, tr_cam, sigma_s);
+        scattered += sigma_s * (phase.eval(wo, ls.wi) * p_e / (p_e + p_d));
     }
     beta * tr_cam * scattered * tr_light * ls.li / (pmf * pdf_t * avg)
 }
@@ -341,7 +357,11 @@ pub fn li<const MEDIA: bool>(
     let mut r_l = SampledSpectrum::ONE;
     // The camera ray is treated like a specular bounce: emitters it sees get full weight.
     let mut specular = true;
-    let mut prev_p = ray.o;
+    // Where the previous vertex chose its light (MIS of emitters found by scattering).
+    let mut prev_ctx = LightContext::medium(ray.o);
+    // Product of η'² over refractions so far: Russian roulette looks at the radiance the
+    // path carries, not at the 1/η'² scaling inside glass (PBR 4e §14.1.2).
+    let mut eta_scale = 1.0f32;
     let mut depth = 0u32;
     let mut volume_events = 0u32;
     let mut pass_through = 0u32;
@@ -421,12 +441,13 @@ pub fn li<const MEDIA: bool>(
                                     t: (p - seg_o).dot(seg_d),
                                     sigma_s,
                                 });
+                                let ctx = LightContext::medium(p);
                                 l += beta
                                     * sample_direct::<MEDIA>(
                                         scene,
                                         Some(pm),
                                         rng,
-                                        p,
+                                        &ctx,
                                         wo,
                                         Scatter::Volume { phase },
                                         r_u,
@@ -439,7 +460,7 @@ pub fn li<const MEDIA: bool>(
                                     Some(ps) if ps.pdf > 0.0 => {
                                         beta *= ps.p / ps.pdf;
                                         r_l = r_u / ps.pdf;
-                                        prev_p = p;
+                                        prev_ctx = ctx;
                                         specular = false;
                                         scattered = true;
                                         ray = Ray::new(p, ps.wi);
@@ -487,7 +508,7 @@ pub fn li<const MEDIA: bool>(
                 if specular {
                     l += beta * le / r_u.average();
                 } else {
-                    let rl = r_l * scene.lights.environment_pdf(ray.d);
+                    let rl = r_l * scene.lights.environment_pdf(&prev_ctx, ray.d);
                     l += beta * le / (r_u + rl).average();
                 }
             }
@@ -516,7 +537,7 @@ pub fn li<const MEDIA: bool>(
             if specular {
                 l += beta * sp.emission / r_u.average();
             } else {
-                let rl = r_l * scene.lights.emitter_pdf(&hit, scene.geometry, prev_p, &sg);
+                let rl = r_l * scene.lights.emitter_pdf(&hit, scene.geometry, &prev_ctx, &sg);
                 l += beta * sp.emission / (r_u + rl).average();
             }
         }
@@ -528,13 +549,15 @@ pub fn li<const MEDIA: bool>(
 
         let scatter =
             Scatter::Surface { bsdf: &sp.bsdf, frame: &sp.frame, ng: sg.ng, p_error: sg.p_error };
+        let ctx = LightContext::surface(sg.p, sg.ng, wo, sp.bsdf.transmits(), sp.bsdf.glossiness())
+            .with_lobe(wo, sp.frame.z, sp.bsdf.glossy_lobe());
         if !sp.bsdf.is_delta() {
             l += beta
                 * sample_direct::<MEDIA>(
                     scene,
                     media.as_ref(),
                     &mut rng,
-                    sg.p,
+                    &ctx,
                     wo,
                     scatter,
                     r_u,
@@ -564,16 +587,23 @@ pub fn li<const MEDIA: bool>(
         if !beta.is_finite() {
             break;
         }
+        if bs.wi.z * wo_local.z < 0.0 {
+            let eta = sp.bsdf.refraction_eta(wo_local);
+            eta_scale *= eta * eta;
+        }
         // After a delta lobe, emitters hit next get full weight (no other strategy).
         specular = bs.specular;
-        prev_p = sg.p;
+        prev_ctx = ctx;
         ray = spawn_ray(sg.p, sg.p_error, sg.ng, wi);
 
-        // Russian roulette on the MIS-normalised throughput (PBR 4e §14.2.3).
-        let rr_beta = beta / r_u.average();
+        // Russian roulette on the MIS-normalised throughput with refraction's 1/η'² taken
+        // out (PBR 4e §14.2.3). Its random number is drawn at every bounce, so the sample
+        // dimensions that follow do not depend on whether roulette ran.
+        let u_rr = sampler.next_1d();
+        let rr_beta = beta * eta_scale / r_u.average();
         if depth >= RR_START_DEPTH && rr_beta.max_component() < 1.0 {
             let q = (1.0 - rr_beta.max_component()).max(0.0);
-            if sampler.next_1d() < q {
+            if u_rr < q {
                 break;
             }
             beta /= 1.0 - q;

@@ -1,23 +1,31 @@
 //! Light sources and their sampling for next-event estimation: punctual lights
-//! (directional, point, spot: KHR_lights_punctual), emissive triangles, and a uniform
-//! environment (background). One light is chosen per estimate in proportion to an
-//! estimate of its power (PBR 4e §12.6.2 "Power Light Sampler").
+//! (directional, point, spot: KHR_lights_punctual), emissive triangles, spheres and discs,
+//! a uniform environment (background), the sky and the sun. One light is chosen per
+//! estimate by a [`LightSampler`] (`select.rs`): by default a light BVH that knows where
+//! the shading point is (`bvh.rs`, `bounds.rs`), or by power (PBR 4e §12.6.2).
 //!
 //! Photometric inputs (lux, candela) become spectral radiometric quantities with
 //! [`NITS_TO_RADIANCE`]: the light's RGB colour is upsampled as an illuminant spectrum
 //! (D65-based), so 1 lux of white light is `683 lm/W · ∫E ȳ dλ = 1`.
 
+mod bounds;
+mod bvh;
+mod sample;
+mod select;
 mod sphere;
+pub use bounds::LightBounds;
+pub use bvh::LightBvh;
+pub use sample::spot_falloff;
+pub use select::{GlossyLobe, LightContext, LightSampler, SegmentContext, defensive_share};
 pub use sphere::{SpherePointSample, sample_sphere, sphere_pdf};
 
 use glam::{Vec2, Vec3};
+use select::{BvhSelector, InfiniteEntry, Selector};
 
 use crate::accel::{Prim, SceneGeometry, SurfaceGeometry, SurfaceHit};
 use crate::geometry::Shape;
 use crate::material::{MaterialTable, NITS_TO_RADIANCE};
-use crate::sampling::{
-    Distribution1D, sample_uniform_sphere, sample_uniform_triangle, uniform_sphere_pdf,
-};
+use crate::sampling::{Distribution1D, uniform_sphere_pdf};
 use crate::scene::{Light as SceneLight, LightKind};
 use crate::sky::{SkyTable, Sun};
 use crate::spectral::{
@@ -117,6 +125,8 @@ pub enum ShadowTarget {
 /// One light sample for next-event estimation.
 #[derive(Clone, Copy, Debug)]
 pub struct LightSample {
+    /// Index of the sampled light.
+    pub light: u32,
     /// Incident radiance (or irradiance for delta lights) arriving along `wi`.
     pub li: SampledSpectrum,
     /// Unit direction from the shading point towards the light.
@@ -130,11 +140,12 @@ pub struct LightSample {
     pub target: ShadowTarget,
 }
 
-/// All lights of the scene and the power distribution that selects among them.
+/// All lights of the scene and the strategy that selects among them.
 #[derive(Debug)]
 pub struct LightSet {
     lights: Vec<Light>,
-    select: Option<Distribution1D>,
+    selector: Selector,
+    sampler: LightSampler,
     /// Per world-set primitive: index of its light, or `u32::MAX`.
     prim_light: Vec<u32>,
     /// Per prototype, per triangle: its rank among the prototype's emissive triangles, or
@@ -165,7 +176,7 @@ fn luminance_of(f: impl Fn(&SampledWavelengths) -> SampledSpectrum) -> f32 {
 impl LightSet {
     /// Build from punctual lights, the emissive triangles of `geometry`, and an optional
     /// uniform background (linear RGB radiance in film units, i.e. RGB (1,1,1) has film
-    /// luminance 1).
+    /// luminance 1), with the default [`LightSampler`].
     pub fn build(
         punctual: &[SceneLight],
         geometry: &SceneGeometry,
@@ -173,8 +184,31 @@ impl LightSet {
         background: Option<Vec3>,
         sky: Option<SkyLight>,
     ) -> Self {
+        Self::build_with_sampler(
+            punctual,
+            geometry,
+            materials,
+            background,
+            sky,
+            LightSampler::default(),
+        )
+    }
+
+    /// [`LightSet::build`] with a chosen light-selection strategy.
+    pub fn build_with_sampler(
+        punctual: &[SceneLight],
+        geometry: &SceneGeometry,
+        materials: &MaterialTable,
+        background: Option<Vec3>,
+        sky: Option<SkyLight>,
+        sampler: LightSampler,
+    ) -> Self {
         let mut lights = Vec::new();
         let mut power = Vec::new();
+        // Per light: its bounds for the light BVH (phi = 0 for infinite lights).
+        let mut bounds: Vec<LightBounds> = Vec::new();
+        let mut infinite: Vec<InfiniteEntry> = Vec::new();
+        let none = LightBounds { phi: 0.0, ..LightBounds::point(Vec3::ZERO, 0.0) };
         let (lo, hi) = geometry.bounds;
         let radius = if lo.cmple(hi).all() { (0.5 * (hi - lo).length()).max(1e-3) } else { 1.0 };
         let luminance = |c: Vec3| (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z).max(0.0);
@@ -188,6 +222,14 @@ impl LightSet {
                         irradiance: RgbIlluminantSpectrum::new(e),
                     });
                     power.push(luminance(e) * std::f32::consts::PI * radius * radius);
+                    infinite.push(InfiniteEntry {
+                        light: (lights.len() - 1) as u32,
+                        e: luminance(e),
+                        dir: Some((-l.direction).normalize_or(Vec3::Y)),
+                        cos_r: 1.0,
+                        sin_r: 0.0,
+                    });
+                    bounds.push(none);
                 }
                 LightKind::Point { intensity } => {
                     let i = color * intensity.max(0.0) * NITS_TO_RADIANCE;
@@ -196,6 +238,7 @@ impl LightSet {
                         intensity: RgbIlluminantSpectrum::new(i),
                     });
                     power.push(luminance(i) * 4.0 * std::f32::consts::PI);
+                    bounds.push(LightBounds::point(l.position, luminance(i)));
                 }
                 LightKind::Spot { intensity, inner_cone, outer_cone } => {
                     let i = color * intensity.max(0.0) * NITS_TO_RADIANCE;
@@ -216,6 +259,12 @@ impl LightSet {
                             * std::f32::consts::PI
                             * (1.0 - 0.5 * (cos_inner + cos_outer)),
                     );
+                    // Full intensity inside the inner cone, falling off to the outer one.
+                    bounds.push(LightBounds::point(l.position, luminance(i)).with_cone(
+                        l.direction.normalize_or(-Vec3::Y),
+                        inner,
+                        outer - inner,
+                    ));
                 }
             }
         }
@@ -229,6 +278,21 @@ impl LightSet {
             let p = luminance(nits * NITS_TO_RADIANCE) * area * std::f32::consts::PI * sides;
             (p > 0.0 && p.is_finite()).then_some(p)
         };
+        // Radiance (film luminance) of an emitter's factor, and whether it emits both ways.
+        let emitter_radiance = |material: u32| {
+            let m = materials.get(material);
+            let nits = Vec3::from(m.emissive) * materials.emissive_units.to_nits();
+            (luminance(nits * NITS_TO_RADIANCE), m.double_sided)
+        };
+        // Bounds of a flat emitter of `area` whose emitting normals (at the corners, after
+        // the shading-normal flip of `surface_at`) are `normals`: one-sided only when they
+        // all agree, since the emitting side follows the interpolated normal.
+        let flat_bounds = |lo: Vec3, hi: Vec3, normals: &[Vec3], material: u32, area: f32| {
+            let (l, double_sided) = emitter_radiance(material);
+            let agree = normals.iter().all(|n| n.dot(normals[0]) > 0.0);
+            LightBounds::flat(lo, hi, l * area, normals[0], double_sided || !agree)
+        };
+        let corners = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let mut prim_light = vec![u32::MAX; geometry.prim_count()];
         for i in 0..geometry.prim_count() as u32 {
             let material = geometry.prim_material(i);
@@ -248,9 +312,37 @@ impl LightSet {
                 Prim::Shape(_) => continue,
             };
             let Some(p) = emitter_power(material, area) else { continue };
+            let b = match &light {
+                Light::Triangle { tri, .. } => {
+                    let [p0, p1, p2] = geometry.triangle_positions(crate::accel::NO_INSTANCE, *tri);
+                    let n =
+                        corners.map(|b| geometry.surface_at(crate::accel::NO_INSTANCE, *tri, b).ng);
+                    flat_bounds(p0.min(p1).min(p2), p0.max(p1).max(p2), &n, material, area)
+                }
+                Light::Disc { prim, disc } => {
+                    let n = geometry.shape_surface(*prim, Vec3::ZERO).ng;
+                    let r = Vec3::splat(disc.radius);
+                    flat_bounds(disc.frame.origin - r, disc.frame.origin + r, &[n], material, area)
+                }
+                Light::Sphere { sphere, .. } => {
+                    // A sphere of radiance L has intensity L·πr² towards every direction.
+                    let (l, _) = emitter_radiance(material);
+                    let r = Vec3::splat(sphere.radius);
+                    LightBounds {
+                        lo: sphere.frame.origin - r,
+                        hi: sphere.frame.origin + r,
+                        ..LightBounds::point(
+                            sphere.frame.origin,
+                            l * std::f32::consts::PI * sphere.radius * sphere.radius,
+                        )
+                    }
+                }
+                _ => none,
+            };
             prim_light[i as usize] = lights.len() as u32;
             lights.push(light);
             power.push(p);
+            bounds.push(b);
         }
         // Instanced emitters: every instance's emissive triangles are lights of their own
         // (their world areas and positions differ), indexed per instance by rank.
@@ -282,9 +374,16 @@ impl LightSet {
                 let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
                 // A zero-power emitter keeps its slot (ranks are dense) with power 0: it is
                 // never selected.
-                let p = emitter_power(geometry.prototype_material(proto, tri), area);
+                let material = geometry.prototype_material(proto, tri);
+                let p = emitter_power(material, area);
                 lights.push(Light::Triangle { inst: inst as u32, tri });
                 power.push(p.unwrap_or(0.0));
+                bounds.push(if p.is_some() {
+                    let n = corners.map(|b| geometry.surface_at(inst as u32, tri, b).ng);
+                    flat_bounds(p0.min(p1).min(p2), p0.max(p1).max(p2), &n, material, area)
+                } else {
+                    none
+                });
             }
         }
         let mut environment = None;
@@ -301,6 +400,14 @@ impl LightSet {
                         * radius
                         * radius,
                 );
+                infinite.push(InfiniteEntry {
+                    light: (lights.len() - 1) as u32,
+                    e: std::f32::consts::PI * luminance(l),
+                    dir: None,
+                    cos_r: 1.0,
+                    sin_r: 0.0,
+                });
+                bounds.push(none);
             }
         }
         let (mut sky_index, mut sun_index) = (None, None);
@@ -328,6 +435,14 @@ impl LightSet {
                 sky_index = Some(lights.len() as u32);
                 lights.push(Light::Sky);
                 power.push(e * area);
+                infinite.push(InfiniteEntry {
+                    light: (lights.len() - 1) as u32,
+                    e,
+                    dir: None,
+                    cos_r: 1.0,
+                    sin_r: 0.0,
+                });
+                bounds.push(none);
             }
             if let Some(sun) = &s.sun {
                 let p = luminance_of(|l| sun.irradiance_normal(l)) * area;
@@ -335,18 +450,57 @@ impl LightSet {
                     sun_index = Some(lights.len() as u32);
                     lights.push(Light::Sun);
                     power.push(p);
+                    let (sin_r, cos_r) = (0.5 * sun.angular_diameter_rad()).sin_cos();
+                    infinite.push(InfiniteEntry {
+                        light: (lights.len() - 1) as u32,
+                        e: p / area,
+                        dir: Some(sun.direction()),
+                        cos_r,
+                        sin_r,
+                    });
+                    bounds.push(none);
                 } else {
                     s.sun = None;
                 }
             }
             Box::new(s)
         });
-        let select = if lights.is_empty() { None } else { Some(Distribution1D::new(&power)) };
         let has_positional =
             lights.iter().any(|l| matches!(l, Light::Point { .. } | Light::Spot { .. }));
+        debug_assert_eq!(bounds.len(), lights.len());
+        let selector = match (lights.len(), sampler) {
+            (0, _) => Selector::Empty,
+            (1, _) => Selector::Single,
+            (_, LightSampler::Power) => Selector::Power(Distribution1D::new(&power)),
+            (n, LightSampler::Uniform) => Selector::Uniform(n),
+            (_, LightSampler::Bvh) => {
+                let positional: Vec<LightBounds> = lights
+                    .iter()
+                    .zip(&bounds)
+                    .map(|(l, b)| match l {
+                        // Segments ignore cones: a spot is bounded as a point there.
+                        Light::Point { p, .. } | Light::Spot { p, .. } => {
+                            LightBounds::point(*p, b.phi)
+                        }
+                        _ => none,
+                    })
+                    .collect();
+                Selector::Bvh(Box::new(BvhSelector {
+                    power: Distribution1D::new(&power),
+                    tree: LightBvh::build(&bounds),
+                    infinite,
+                    segment_tree: if has_positional {
+                        LightBvh::build(&positional)
+                    } else {
+                        LightBvh::default()
+                    },
+                }))
+            }
+        };
         Self {
             lights,
-            select,
+            selector,
+            sampler,
             prim_light,
             prototype_emitter,
             instance_light,
@@ -388,9 +542,43 @@ impl LightSet {
         self.lights.iter().filter(|l| matches!(l, Light::Sphere { .. })).count()
     }
 
-    /// Probability of selecting light `i`.
-    pub fn selection_pmf(&self, i: usize) -> f32 {
-        self.select.as_ref().map_or(0.0, |d| d.pmf(i))
+    /// The light-selection strategy.
+    pub fn sampler(&self) -> LightSampler {
+        self.sampler
+    }
+
+    /// What the selection strategy is, in words (`brume info`).
+    pub fn sampler_description(&self) -> String {
+        match &self.selector {
+            Selector::Empty => "no light".into(),
+            Selector::Single => "one light (always sampled)".into(),
+            Selector::Power(_) => format!("by power ({} lights)", self.lights.len()),
+            Selector::Uniform(n) => format!("uniform ({n} lights)"),
+            Selector::Bvh(s) => {
+                let bounded = self.lights.len() - s.infinite.len();
+                format!(
+                    "light BVH ({bounded} bounded lights, {} nodes, depth {}; {} infinite by irradiance)",
+                    s.tree.node_count(),
+                    s.tree.depth(),
+                    s.infinite.len()
+                )
+            }
+        }
+    }
+
+    /// The light BVH's bounds of light `i` (`None` without the BVH sampler, or for infinite
+    /// lights).
+    pub fn light_bounds(&self, i: usize) -> Option<&LightBounds> {
+        match &self.selector {
+            Selector::Bvh(s) => s.tree.leaf_bounds(i as u32),
+            _ => None,
+        }
+    }
+
+    /// Probability that [`LightSet::select`] at `ctx` picks light `i`.
+    #[inline]
+    pub fn pmf(&self, ctx: &LightContext, i: usize) -> f32 {
+        self.selector.pmf(ctx, i)
     }
 
     /// True when light arrives from infinity (a background, the sky or the sun).
@@ -416,26 +604,29 @@ impl LightSet {
         l
     }
 
-    /// Solid-angle pdf with which [`LightSet::sample`] would pick direction `w` from any
-    /// light at infinity (selection included; MIS of escaping rays).
+    /// Solid-angle pdf with which [`LightSet::sample`] at `ctx` would pick direction `w`
+    /// from any light at infinity (selection included; MIS of escaping rays).
     #[inline]
-    pub fn environment_pdf(&self, w: Vec3) -> f32 {
+    pub fn environment_pdf(&self, ctx: &LightContext, w: Vec3) -> f32 {
         let mut pdf = match self.environment {
-            Some(i) => self.selection_pmf(i as usize) * uniform_sphere_pdf(),
+            Some(i) => self.pmf(ctx, i as usize) * uniform_sphere_pdf(),
             None => 0.0,
         };
         if let Some(sky) = &self.sky {
             if let Some(i) = self.sky_index {
-                pdf += self.selection_pmf(i as usize) * sky.table.pdf(w);
+                pdf += self.pmf(ctx, i as usize) * sky.table.pdf(w);
             }
             if let (Some(sun), Some(i)) = (&sky.sun, self.sun_index) {
-                pdf += self.selection_pmf(i as usize) * sun.pdf(w);
+                let p_dir = sun.pdf(w);
+                if p_dir > 0.0 {
+                    pdf += self.pmf(ctx, i as usize) * p_dir;
+                }
             }
         }
         pdf
     }
 
-    /// Solid-angle pdf with which [`LightSet::sample`], called at `p_ref`, would produce
+    /// Solid-angle pdf with which [`LightSet::sample`], called at `ctx`, would produce
     /// the point `light` on emissive primitive `prim` (selection included; 0 for a
     /// primitive that is not a sampled light).
     #[inline]
@@ -443,11 +634,15 @@ impl LightSet {
         &self,
         hit: &SurfaceHit,
         geometry: &SceneGeometry,
-        p_ref: Vec3,
+        ctx: &LightContext,
         light: &SurfaceGeometry,
     ) -> f32 {
         let Some(li) = self.light_of(hit, geometry) else { return 0.0 };
-        let pmf = self.selection_pmf(li as usize);
+        let pmf = self.pmf(ctx, li as usize);
+        if !(pmf > 0.0) {
+            return 0.0;
+        }
+        let p_ref = ctx.p;
         if let Light::Sphere { sphere, .. } = &self.lights[li as usize] {
             return pmf * sphere_pdf(sphere, p_ref, light.p, light.ng);
         }
@@ -480,26 +675,39 @@ impl LightSet {
         (li != u32::MAX).then_some(li)
     }
 
-    /// Choose a light in proportion to its power: (index, probability).
+    /// Choose a light for a shading point: (index, probability).
     #[inline]
-    pub fn select(&self, u: f32) -> Option<(usize, f32)> {
-        let (index, pmf, _) = self.select.as_ref()?.sample_discrete(u);
-        (pmf > 0.0).then_some((index, pmf))
+    pub fn select(&self, ctx: &LightContext, u: f32) -> Option<(usize, f32)> {
+        self.selector.select(ctx, u)
     }
 
-    /// Sample one light for a shading point at `p`.
+    /// Choose a light to sample equiangularly along a ray segment: (index, probability).
+    /// With the light BVH only point and spot lights are candidates; with the other
+    /// strategies any light may come back (only points can be used).
+    #[inline]
+    pub fn select_for_segment(&self, seg: &SegmentContext, u: f32) -> Option<(usize, f32)> {
+        self.selector.select_for_segment(seg, u)
+    }
+
+    /// Probability that [`LightSet::select_for_segment`] picks light `i` for `seg`.
+    #[inline]
+    pub fn segment_pmf(&self, seg: &SegmentContext, i: usize) -> f32 {
+        self.selector.segment_pmf(seg, i)
+    }
+
+    /// Sample one light for the shading point `ctx`.
     #[inline]
     pub fn sample(
         &self,
-        p: Vec3,
+        ctx: &LightContext,
         u_select: f32,
         u: Vec2,
         lambda: &SampledWavelengths,
         geometry: &SceneGeometry,
         materials: &MaterialTable,
     ) -> Option<LightSample> {
-        let (index, pmf) = self.select(u_select)?;
-        self.sample_selected(index, pmf, p, u, lambda, geometry, materials)
+        let (index, pmf) = self.select(ctx, u_select)?;
+        self.sample_selected(index, pmf, ctx.p, u, lambda, geometry, materials)
     }
 
     /// Position of light `index` if it is a point or spot light (equiangular sampling).
@@ -516,180 +724,4 @@ impl LightSet {
     pub fn has_positional(&self) -> bool {
         self.has_positional
     }
-
-    /// Sample light `index`, already selected with probability `pmf`, for a shading point
-    /// at `p` (the second half of [`LightSet::sample`]).
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    pub fn sample_selected(
-        &self,
-        index: usize,
-        pmf: f32,
-        p: Vec3,
-        u: Vec2,
-        lambda: &SampledWavelengths,
-        geometry: &SceneGeometry,
-        materials: &MaterialTable,
-    ) -> Option<LightSample> {
-        match self.lights[index] {
-            Light::Directional { w_light, irradiance } => Some(LightSample {
-                li: irradiance.sample(lambda),
-                wi: w_light,
-                pdf: pmf,
-                delta: true,
-                target: ShadowTarget::Infinite,
-            }),
-            Light::Point { p: lp, intensity } => {
-                let d = lp - p;
-                let dist2 = d.length_squared();
-                if !(dist2 > 0.0) {
-                    return None;
-                }
-                Some(LightSample {
-                    li: intensity.sample(lambda) / dist2,
-                    wi: d / dist2.sqrt(),
-                    pdf: pmf,
-                    delta: true,
-                    target: ShadowTarget::Point(lp),
-                })
-            }
-            Light::Spot { p: lp, axis, cos_inner, cos_outer, intensity } => {
-                let d = lp - p;
-                let dist2 = d.length_squared();
-                if !(dist2 > 0.0) {
-                    return None;
-                }
-                let wi = d / dist2.sqrt();
-                let falloff = spot_falloff(-wi, axis, cos_inner, cos_outer);
-                if falloff <= 0.0 {
-                    return None;
-                }
-                Some(LightSample {
-                    li: intensity.sample(lambda) * (falloff / dist2),
-                    wi,
-                    pdf: pmf,
-                    delta: true,
-                    target: ShadowTarget::Point(lp),
-                })
-            }
-            Light::Triangle { inst, tri } => {
-                let sg = geometry.surface_at(inst, tri, sample_uniform_triangle(u));
-                area_light_sample(p, &sg, pmf, materials, lambda)
-            }
-            Light::Sphere { prim, sphere } => {
-                let ps = sample_sphere(&sphere, p, u)?;
-                let d = ps.p - p;
-                let dist2 = d.length_squared();
-                if !(dist2 > 0.0) {
-                    return None;
-                }
-                let wi = d / dist2.sqrt();
-                let cos_light = ps.n.dot(-wi);
-                let material = geometry.prim_material(prim);
-                if cos_light <= 0.0 && !materials.get(material).double_sided {
-                    return None;
-                }
-                // Shading data (UV for emission textures, error bound for the shadow ray).
-                let sg = geometry.shape_surface(prim, ps.p - sphere.frame.origin);
-                let le = materials.emitted_radiance(material, sg.uv, lambda);
-                let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
-                Some(LightSample {
-                    li: le,
-                    wi,
-                    pdf: pmf * ps.pdf,
-                    delta: false,
-                    target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
-                })
-            }
-            Light::Disc { prim, disc } => {
-                let q = crate::sampling::sample_uniform_disk_concentric(u) * disc.radius;
-                let sg = geometry.shape_surface(prim, Vec3::new(q.x, 0.0, q.y));
-                area_light_sample(p, &sg, pmf, materials, lambda)
-            }
-            Light::Uniform { radiance } => {
-                let wi = sample_uniform_sphere(u);
-                Some(LightSample {
-                    li: radiance.sample(lambda),
-                    wi,
-                    pdf: pmf * uniform_sphere_pdf(),
-                    delta: false,
-                    target: ShadowTarget::Infinite,
-                })
-            }
-            Light::Sky => {
-                let sky = self.sky.as_ref()?;
-                let (wi, pdf) = sky.table.sample(u);
-                if !(pdf > 0.0) {
-                    return None;
-                }
-                Some(LightSample {
-                    li: sky.table.radiance(wi, lambda),
-                    wi,
-                    pdf: pmf * pdf,
-                    delta: false,
-                    target: ShadowTarget::Infinite,
-                })
-            }
-            Light::Sun => {
-                let sun = self.sky.as_ref()?.sun.as_ref()?;
-                let s = sun.sample(u, lambda);
-                if !(s.pdf > 0.0) {
-                    return None;
-                }
-                Some(LightSample {
-                    li: s.radiance,
-                    wi: s.wi,
-                    pdf: pmf * s.pdf,
-                    delta: false,
-                    target: ShadowTarget::Infinite,
-                })
-            }
-        }
-    }
-}
-
-/// The light sample of a point `sg` drawn uniformly by area on an emitter (area density
-/// 1/area, turned into solid angle: dist² / (|cos| area)), seen from `p`; `None` when a
-/// single-sided emitter faces away or the geometry is degenerate.
-#[inline]
-fn area_light_sample(
-    p: Vec3,
-    sg: &SurfaceGeometry,
-    pmf: f32,
-    materials: &MaterialTable,
-    lambda: &SampledWavelengths,
-) -> Option<LightSample> {
-    let d = sg.p - p;
-    let dist2 = d.length_squared();
-    if !(dist2 > 0.0) {
-        return None;
-    }
-    let wi = d / dist2.sqrt();
-    let cos_light = sg.ng.dot(-wi);
-    if cos_light <= 0.0 && !materials.get(sg.material).double_sided {
-        return None;
-    }
-    let cos = cos_light.abs();
-    let pdf = pmf * dist2 / (cos * sg.area);
-    if !(cos > 0.0) || !(pdf.is_finite() && pdf > 0.0) {
-        return None;
-    }
-    let n = if cos_light > 0.0 { sg.ng } else { -sg.ng };
-    Some(LightSample {
-        li: materials.surface_emission(sg, lambda),
-        wi,
-        pdf,
-        delta: false,
-        target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
-    })
-}
-
-/// KHR_lights_punctual spot attenuation: smoothstep-free linear ramp in cos θ between the
-/// outer and inner cones, squared (the extension's recommended implementation).
-#[inline]
-pub fn spot_falloff(w: Vec3, axis: Vec3, cos_inner: f32, cos_outer: f32) -> f32 {
-    let cd = w.dot(axis);
-    let scale = 1.0 / (cos_inner - cos_outer).max(1e-4);
-    let t = ((cd - cos_outer) * scale).clamp(0.0, 1.0);
-    t * t
 }

@@ -48,6 +48,9 @@ pub struct RenderSection {
     /// `"on"` (default): meshes placed more than once are instanced through a two-level
     /// BVH; `"off"`: every copy is flattened.
     pub instancing: Option<String>,
+    /// `"bvh"` (default), `"power"` or `"uniform"`: how next-event estimation chooses a
+    /// light (see `brume::lights::LightSampler`).
+    pub light_sampler: Option<String>,
 }
 
 /// Range checks on `[render]` that serde's types cannot express.
@@ -85,6 +88,14 @@ pub(super) fn validate_render(r: &RenderSection) -> Result<(), K> {
     if let Some(i) = &r.instancing {
         i.parse::<crate::accel::Instancing>()
             .map_err(|m| K::InvalidValue { key: "render.instancing".into(), message: m })?;
+    }
+    if let Some(v) = &r.light_sampler {
+        if crate::lights::LightSampler::from_name(v.trim()).is_none() {
+            return Err(K::InvalidValue {
+                key: "render.light_sampler".into(),
+                message: format!("`{v}` is not a light sampler (expected bvh, power or uniform)"),
+            });
+        }
     }
     if let Some(e) = r.exposure {
         if !e.is_finite() {

@@ -1,0 +1,407 @@
+//! Choosing which light a next-event estimate samples.
+//!
+//! Three strategies ([`LightSampler`]):
+//! - `bvh` (the default): bounded lights through a [`LightBvh`] that knows where the
+//!   shading point is and which way it faces (Conty Estevez & Kulla 2018; PBR 4e §12.6.3),
+//!   infinite lights (directional, sun, sky, background) by their irradiance there;
+//! - `power`: in proportion to each light's power, wherever the shading point is (PBR 4e
+//!   §12.6.2), the sampler brume used before the BVH;
+//! - `uniform`: every light equally.
+//!
+//! Every strategy has a `pmf(context, light)` that returns exactly the probability its
+//! `select` used, so MIS weights of emitters found by BSDF sampling stay exact.
+
+use std::fmt;
+
+use glam::Vec3;
+
+use super::bounds::LightBounds;
+use super::bvh::LightBvh;
+use crate::sampling::Distribution1D;
+
+/// Which light-selection strategy next-event estimation uses (`--light-sampler`, scene
+/// file `[render] light_sampler`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightSampler {
+    /// Light BVH for bounded lights, irradiance-weighted infinite lights (default).
+    #[default]
+    Bvh,
+    /// In proportion to power, independent of the shading point.
+    Power,
+    /// Uniformly.
+    Uniform,
+}
+
+impl LightSampler {
+    /// Every strategy, in the order of the CLI help.
+    pub const ALL: [LightSampler; 3] =
+        [LightSampler::Bvh, LightSampler::Power, LightSampler::Uniform];
+
+    /// The name the CLI and scene files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            LightSampler::Bvh => "bvh",
+            LightSampler::Power => "power",
+            LightSampler::Uniform => "uniform",
+        }
+    }
+
+    /// Parse a name ([`LightSampler::name`]).
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+impl fmt::Display for LightSampler {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Where a light is being chosen for: a surface point (position, normal) or a medium
+/// point (position only).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightContext {
+    /// Position, m.
+    pub p: Vec3,
+    /// Unit normal on the side light can arrive from (`Vec3::ZERO` in a medium).
+    pub n: Vec3,
+    /// Light is received from both sides of `n` (transmissive surfaces, media).
+    pub two_sided: bool,
+    /// Share of the choices the light BVH leaves to the power sampler, in [0, 1]: a
+    /// defensive mixture (Hesterberg 1995) for points whose scattering lobe makes the
+    /// irradiance a poor guide (see [`defensive_share`]).
+    pub defensive: f32,
+    /// A glossy lobe (see [`GlossyLobe`]); `None` for diffuse surfaces and media.
+    pub lobe: Option<GlossyLobe>,
+}
+
+/// A glossy reflection lobe as a spherical Gaussian `exp(λ (cos θ − 1))` about the mirror
+/// direction, mixed with a diffuse part: light selection weighs each light's irradiance
+/// by `(1 − w) + w (λ/2) exp(λ (cos θ − 1))`, the lobe's value relative to a Lambertian
+/// one (λ/2 normalises the Gaussian's solid-angle integral to the cosine lobe's π for
+/// large λ). A heuristic: it only steers which light is sampled, and is exact in no
+/// estimate (Wang et al. 2009 approximate microfacet lobes by spherical Gaussians the
+/// same way).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GlossyLobe {
+    /// Mirror direction of the view about the shading normal (unit, world space).
+    pub axis: Vec3,
+    /// Sharpness λ > 0 (larger: narrower).
+    pub sharpness: f32,
+    /// Share w of the glossy part, in [0, 1].
+    pub weight: f32,
+}
+
+impl GlossyLobe {
+    /// The factor for a light whose best direction has cosine `c` with the axis.
+    #[inline]
+    fn factor(&self, c: f32) -> f32 {
+        (1.0 - self.weight)
+            + self.weight * (0.5 * self.sharpness) * (self.sharpness * (c - 1.0)).exp()
+    }
+}
+
+/// Defensive share of the power sampler at a point of glossiness `g` ∈ [0, 1]
+/// ([`crate::bsdf::Bsdf::glossiness`]; 0 in media and on diffuse surfaces).
+///
+/// The light BVH weighs lights by the irradiance they could bring, which is what a
+/// diffuse surface reflects. A glossy lobe reflects the lights *in its direction*, which
+/// may be far and dim in irradiance: the BVH gives them little probability and their
+/// highlights turn into fireflies. Mixing in the power sampler bounds that: no light gets
+/// less than `share × its power share`. Measured on `lanterns.glb` (wet paving at roughness
+/// 0.5, a chrome ball at 0.35): 0.1 on diffuse and up to 0.5 on mirror-like surfaces.
+#[inline]
+pub fn defensive_share(g: f32) -> f32 {
+    0.1 + 0.4 * g.clamp(0.0, 1.0)
+}
+
+impl LightContext {
+    /// A point in a medium: every direction receives.
+    #[inline]
+    pub fn medium(p: Vec3) -> Self {
+        Self { p, n: Vec3::ZERO, two_sided: true, defensive: defensive_share(0.0), lobe: None }
+    }
+
+    /// A surface point with geometric normal `ng`, seen from `wo`: an opaque surface
+    /// receives only on `wo`'s side of `ng`, a transmissive one on both; `glossiness` as
+    /// [`crate::bsdf::Bsdf::glossiness`].
+    #[inline]
+    pub fn surface(p: Vec3, ng: Vec3, wo: Vec3, transmits: bool, glossiness: f32) -> Self {
+        let n = if ng.dot(wo) < 0.0 { -ng } else { ng };
+        Self { p, n, two_sided: transmits, defensive: defensive_share(glossiness), lobe: None }
+    }
+
+    /// With a glossy lobe about the mirror direction of `wo` for shading normal `ns`, of
+    /// (sharpness λ, weight w) `lobe` (from [`crate::bsdf::Bsdf::glossy_lobe`]).
+    #[inline]
+    pub fn with_lobe(mut self, wo: Vec3, ns: Vec3, lobe: Option<(f32, f32)>) -> Self {
+        self.lobe = lobe.and_then(|(sharpness, weight)| {
+            let axis = (2.0 * wo.dot(ns) * ns - wo).normalize_or_zero();
+            (axis != Vec3::ZERO && weight > 0.0 && sharpness > 0.0).then_some(GlossyLobe {
+                axis,
+                sharpness,
+                weight,
+            })
+        });
+        self
+    }
+
+    /// Importance of the lights in `b` here: their irradiance bound, weighted by the lobe.
+    #[inline]
+    pub fn importance(&self, b: &LightBounds) -> f32 {
+        let imp = b.importance(self.p, self.n, self.two_sided);
+        match &self.lobe {
+            Some(lobe) if imp > 0.0 => imp * lobe.factor(b.max_cos_towards(self.p, lobe.axis)),
+            _ => imp,
+        }
+    }
+}
+
+/// A ray segment `o + t d`, `t ∈ [t0, t1]` (unit `d`), for choosing a light to sample
+/// equiangularly along it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SegmentContext {
+    /// Origin, m.
+    pub o: Vec3,
+    /// Unit direction.
+    pub d: Vec3,
+    /// Start, m.
+    pub t0: f32,
+    /// End, m (may be infinite).
+    pub t1: f32,
+}
+
+/// An infinite light and what its irradiance importance needs.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct InfiniteEntry {
+    /// Index in the light list.
+    pub light: u32,
+    /// Irradiance (film luminance) on a surface facing it, W·m⁻² scaled.
+    pub e: f32,
+    /// Direction towards it, for directional lights and the sun (`None`: from everywhere).
+    pub dir: Option<Vec3>,
+    /// cos and sin of its angular radius.
+    pub cos_r: f32,
+    pub sin_r: f32,
+}
+
+impl InfiniteEntry {
+    #[inline]
+    fn importance(&self, ctx: &LightContext) -> f32 {
+        let Some(dir) = self.dir else { return self.e };
+        if ctx.n == Vec3::ZERO {
+            return self.e;
+        }
+        let mut c = ctx.n.dot(dir);
+        if ctx.two_sided {
+            c = c.abs();
+        }
+        let c = c.clamp(-1.0, 1.0);
+        let widened = if c >= self.cos_r {
+            1.0
+        } else {
+            c * self.cos_r + (1.0 - c * c).max(0.0).sqrt() * self.sin_r
+        };
+        if !(widened > 0.0) {
+            return 0.0;
+        }
+        match &ctx.lobe {
+            Some(l) => {
+                let a = l.axis.dot(dir).clamp(-1.0, 1.0);
+                let towards = if a >= self.cos_r {
+                    1.0
+                } else {
+                    a * self.cos_r + (1.0 - a * a).max(0.0).sqrt() * self.sin_r
+                };
+                self.e * widened * l.factor(towards)
+            }
+            None => self.e * widened,
+        }
+    }
+}
+
+/// Share of the infinite lights never goes below this (nor the tree's above 1 − it) when
+/// both can contribute: the irradiance estimates are heuristics (the tree's is a bound at
+/// its root, occlusion is unknown), and a floor keeps either side from starving.
+const MIN_SHARE: f32 = 0.05;
+
+/// Largest f32 below 1.
+const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// The BVH strategy's data.
+#[derive(Debug)]
+pub(super) struct BvhSelector {
+    /// Power distribution over every light, for the defensive mixture.
+    pub power: Distribution1D,
+    /// Bounded lights, one item per light index (infinite lights are left out).
+    pub tree: LightBvh,
+    /// The infinite lights.
+    pub infinite: Vec<InfiniteEntry>,
+    /// Point and spot lights only, for equiangular sampling along ray segments.
+    pub segment_tree: LightBvh,
+}
+
+impl BvhSelector {
+    #[inline]
+    fn infinite_share(&self, ctx: &LightContext) -> (f32, f32) {
+        let sum: f32 = self.infinite.iter().map(|e| e.importance(ctx)).sum();
+        // `root_importance` is halved (overflow guard at a light's own position).
+        let tree = 2.0 * self.tree.root_importance(|b| ctx.importance(b));
+        let share = if !(sum > 0.0) {
+            0.0
+        } else if !(tree > 0.0) {
+            1.0
+        } else {
+            (sum / (sum + tree)).clamp(MIN_SHARE, 1.0 - MIN_SHARE)
+        };
+        (share, sum)
+    }
+
+    /// Choose by the defensive mixture of power and BVH: (light, mixture pmf).
+    #[inline]
+    fn select(&self, ctx: &LightContext, u: f32) -> Option<(usize, f32)> {
+        let d = ctx.defensive.clamp(0.0, 1.0);
+        if u < d {
+            let (light, p_power, _) = self.power.sample_discrete((u / d).min(ONE_MINUS_EPSILON));
+            if !(p_power > 0.0) {
+                return None;
+            }
+            let p = d * p_power + (1.0 - d) * self.pmf_bvh(ctx, light);
+            return Some((light, p));
+        }
+        let (light, p_bvh) = self.select_bvh(ctx, ((u - d) / (1.0 - d)).min(ONE_MINUS_EPSILON))?;
+        Some((light, d * self.power.pmf(light) + (1.0 - d) * p_bvh))
+    }
+
+    /// Probability that [`BvhSelector::select`] returns `light` (bit-identical to it).
+    #[inline]
+    fn pmf(&self, ctx: &LightContext, light: usize) -> f32 {
+        let d = ctx.defensive.clamp(0.0, 1.0);
+        d * self.power.pmf(light) + (1.0 - d) * self.pmf_bvh(ctx, light)
+    }
+
+    #[inline]
+    fn select_bvh(&self, ctx: &LightContext, u: f32) -> Option<(usize, f32)> {
+        let (share, sum) = self.infinite_share(ctx);
+        if u < share {
+            let mut target = u / share * sum;
+            let mut last = None;
+            for e in &self.infinite {
+                let imp = e.importance(ctx);
+                if !(imp > 0.0) {
+                    continue;
+                }
+                last = Some((e.light, imp));
+                if target < imp {
+                    break;
+                }
+                target -= imp;
+            }
+            let (light, imp) = last?;
+            return Some((light as usize, share * (imp / sum)));
+        }
+        let u = ((u - share) / (1.0 - share)).clamp(0.0, ONE_MINUS_EPSILON);
+        let (light, pmf) = self.tree.sample(u, |b| ctx.importance(b))?;
+        Some((light as usize, (1.0 - share) * pmf))
+    }
+
+    #[inline]
+    fn pmf_bvh(&self, ctx: &LightContext, light: usize) -> f32 {
+        let (share, sum) = self.infinite_share(ctx);
+        if let Some(e) = self.infinite.iter().find(|e| e.light as usize == light) {
+            let imp = e.importance(ctx);
+            return if imp > 0.0 && share > 0.0 { share * (imp / sum) } else { 0.0 };
+        }
+        if !(share < 1.0) {
+            return 0.0;
+        }
+        (1.0 - share) * self.tree.pmf(light as u32, |b| ctx.importance(b))
+    }
+}
+
+/// The strategy in use with its data.
+#[derive(Debug)]
+pub(super) enum Selector {
+    /// No light.
+    Empty,
+    /// One light: always it.
+    Single,
+    /// Power-proportional (also used for `power` segments).
+    Power(Distribution1D),
+    /// Uniform over this many lights.
+    Uniform(usize),
+    /// Light BVH.
+    Bvh(Box<BvhSelector>),
+}
+
+impl Selector {
+    /// Choose a light for `ctx`: (index, probability).
+    #[inline]
+    pub fn select(&self, ctx: &LightContext, u: f32) -> Option<(usize, f32)> {
+        match self {
+            Selector::Empty => None,
+            Selector::Single => Some((0, 1.0)),
+            Selector::Power(d) => {
+                let (index, pmf, _) = d.sample_discrete(u);
+                (pmf > 0.0).then_some((index, pmf))
+            }
+            Selector::Uniform(n) => {
+                let i = ((u * *n as f32) as usize).min(n - 1);
+                Some((i, 1.0 / *n as f32))
+            }
+            Selector::Bvh(s) => s.select(ctx, u),
+        }
+    }
+
+    /// Probability that [`Selector::select`] at `ctx` returns `light`.
+    #[inline]
+    pub fn pmf(&self, ctx: &LightContext, light: usize) -> f32 {
+        match self {
+            Selector::Empty => 0.0,
+            Selector::Single => {
+                if light == 0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Selector::Power(d) => d.pmf(light),
+            Selector::Uniform(n) => {
+                if light < *n {
+                    1.0 / *n as f32
+                } else {
+                    0.0
+                }
+            }
+            Selector::Bvh(s) => s.pmf(ctx, light),
+        }
+    }
+
+    /// Choose a light to sample equiangularly along `seg`: with the BVH, among point and
+    /// spot lights by [`LightBounds::segment_importance`]; otherwise as [`Selector::select`]
+    /// would anywhere (the caller skips lights that are not points).
+    #[inline]
+    pub fn select_for_segment(&self, seg: &SegmentContext, u: f32) -> Option<(usize, f32)> {
+        match self {
+            Selector::Bvh(s) => {
+                let (light, pmf) = s.segment_tree.sample(u, |b: &LightBounds| {
+                    b.segment_importance(seg.o, seg.d, seg.t0, seg.t1)
+                })?;
+                Some((light as usize, pmf))
+            }
+            other => other.select(&LightContext::medium(seg.o), u),
+        }
+    }
+
+    /// Probability that [`Selector::select_for_segment`] returns `light` for `seg`.
+    #[inline]
+    pub fn segment_pmf(&self, seg: &SegmentContext, light: usize) -> f32 {
+        match self {
+            Selector::Bvh(s) => s.segment_tree.pmf(light as u32, |b: &LightBounds| {
+                b.segment_importance(seg.o, seg.d, seg.t0, seg.t1)
+            }),
+            other => other.pmf(&LightContext::medium(seg.o), light),
+        }
+    }
+}
