@@ -407,6 +407,7 @@ pub fn li<const MEDIA: bool>(
                     ray.o,
                     ray.d,
                     t_hit,
+                    eq_seg.as_ref().map(RaySegment::intervals),
                     &mut rng,
                     |p, mp, sigma_maj, t_maj, rng| {
                         let p_absorb = mp.sigma_a[0] / sigma_maj[0];

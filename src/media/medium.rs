@@ -324,7 +324,18 @@ impl SegmentSource<'_> {
 impl Medium {
     /// Majorant segments of this medium along the ray over `[0, t_end)`.
     pub fn segments(&self, o: Vec3, d: Vec3, t_end: f32, sigma_t_max: f32) -> SegmentSource<'_> {
-        let intervals = self.intervals(o, d, t_end);
+        self.segments_in(self.intervals(o, d, t_end), o, d, sigma_t_max)
+    }
+
+    /// Majorant segments over the ray's `intervals` in this medium (as
+    /// [`Medium::intervals`] returns them for the same ray).
+    pub fn segments_in(
+        &self,
+        intervals: Intervals,
+        o: Vec3,
+        d: Vec3,
+        sigma_t_max: f32,
+    ) -> SegmentSource<'_> {
         if intervals.n == 0 {
             return SegmentSource::Empty;
         }

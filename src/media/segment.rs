@@ -7,6 +7,7 @@
 //! have scattered there (`T(t)·σ_s(t)`) for its MIS weights. Scenes with a voxel grid do
 //! not get a segment (no closed form): they use distance sampling alone.
 
+use arrayvec::ArrayVec;
 use glam::Vec3;
 
 use super::medium::Intervals;
@@ -14,14 +15,14 @@ use super::tracking::{MAX_MEDIA, MediumPoint, PathMedia};
 use crate::spectral::SampledSpectrum;
 
 /// One ray `o + t·d` (unit `d`) over `[0, t_end)` through the analytic media of a path.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct RaySegment {
     /// Origin, m.
     pub o: Vec3,
     /// Unit direction.
     pub d: Vec3,
-    n: usize,
-    intervals: [Intervals; MAX_MEDIA],
+    /// Per medium of the scene: the ray's intervals inside it.
+    intervals: ArrayVec<Intervals, MAX_MEDIA>,
     /// Smallest `[t_lo, t_hi)` holding every interval; empty (lo ≥ hi) when no medium.
     hull: (f32, f32),
 }
@@ -34,15 +35,23 @@ impl RaySegment {
             return None;
         }
         let media = pm.set().media();
-        let mut intervals = [Intervals::default(); MAX_MEDIA];
+        let mut intervals = ArrayVec::new();
         let mut hull = (f32::INFINITY, f32::NEG_INFINITY);
-        for (iv, m) in intervals.iter_mut().zip(media) {
-            *iv = m.intervals(o, d, t_end);
+        for m in media {
+            let iv = m.intervals(o, d, t_end);
             if let (Some(first), Some(last)) = (iv.as_slice().first(), iv.as_slice().last()) {
                 hull = (hull.0.min(first.t0), hull.1.max(last.t1));
             }
+            intervals.push(iv);
         }
-        (hull.0 < hull.1).then_some(Self { o, d, n: media.len(), intervals, hull })
+        (hull.0 < hull.1).then_some(Self { o, d, intervals, hull })
+    }
+
+    /// The ray's intervals in each medium (indexed as the scene's media), for tracking
+    /// along the same ray without computing them again.
+    #[inline]
+    pub fn intervals(&self) -> &[Intervals] {
+        &self.intervals
     }
 
     /// `[t_lo, t_hi)`: where along the ray any medium is (t_hi may be ∞).
@@ -56,7 +65,7 @@ impl RaySegment {
     pub fn transmittance(&self, pm: &PathMedia<'_>, t: f32) -> SampledSpectrum {
         let media = pm.set().media();
         let mut tau = SampledSpectrum::ZERO;
-        for i in 0..self.n {
+        for i in 0..self.intervals.len() {
             let mut depth = 0.0f32;
             for it in self.intervals[i].as_slice() {
                 if it.t0 >= t {
@@ -78,7 +87,7 @@ impl RaySegment {
         let media = pm.set().media();
         let p = self.o + self.d * t;
         let mut mp = MediumPoint::EMPTY;
-        for i in 0..self.n {
+        for i in 0..self.intervals.len() {
             if !self.intervals[i].as_slice().iter().any(|it| it.t0 <= t && t < it.t1) {
                 continue;
             }

@@ -7,9 +7,10 @@
 //! the null-scattering path pdfs (`r_u`, `r_l` of Miller, Georgiev & Jarosz 2019, as in
 //! pbrt-v4's VolPathIntegrator) so chromatic media starve no wavelength.
 
+use arrayvec::ArrayVec;
 use glam::Vec3;
 
-use super::medium::{Medium, SampledCoefficients, SegmentSource};
+use super::medium::{Intervals, Medium, SampledCoefficients, SegmentSource};
 use super::phase::PhaseFunction;
 use crate::sampling::Pcg32;
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
@@ -29,23 +30,24 @@ pub struct MediaSet {
     media: Vec<Medium>,
 }
 
-/// Per-path (fixed wavelengths) view of the media: coefficients sampled once.
-#[derive(Clone, Copy, Debug)]
+/// Per-path (fixed wavelengths) view of the media: coefficients sampled once. The
+/// per-path and per-ray arrays hold as many entries as the scene has media (fixed
+/// capacity, nothing allocated, nothing zero-filled beyond them).
+#[derive(Clone, Debug)]
 pub struct PathMedia<'a> {
     set: &'a MediaSet,
-    coeffs: [SampledCoefficients; MAX_MEDIA],
+    coeffs: ArrayVec<SampledCoefficients, MAX_MEDIA>,
 }
 
 /// Medium properties at a tentative collision, summed over the media present.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct MediumPoint {
     /// Total absorption, m⁻¹.
     pub sigma_a: SampledSpectrum,
     /// Total scattering, m⁻¹.
     pub sigma_s: SampledSpectrum,
-    n: usize,
     /// Per present medium: its σ_s (m⁻¹, all wavelengths) and phase function.
-    parts: [(SampledSpectrum, PhaseFunction); MAX_MEDIA],
+    parts: ArrayVec<(SampledSpectrum, PhaseFunction), MAX_MEDIA>,
 }
 
 impl MediumPoint {
@@ -53,8 +55,7 @@ impl MediumPoint {
     pub const EMPTY: Self = Self {
         sigma_a: SampledSpectrum::ZERO,
         sigma_s: SampledSpectrum::ZERO,
-        n: 0,
-        parts: [(SampledSpectrum::ZERO, PhaseFunction::Isotropic); MAX_MEDIA],
+        parts: ArrayVec::new_const(),
     };
 
     /// Add one medium's coefficients (already multiplied by its density).
@@ -67,16 +68,14 @@ impl MediumPoint {
     ) {
         self.sigma_a += sigma_a;
         self.sigma_s += sigma_s;
-        if self.n < MAX_MEDIA {
-            self.parts[self.n] = (sigma_s, phase);
-            self.n += 1;
-        }
+        // At most MAX_MEDIA media exist, so this never drops one.
+        let _ = self.parts.try_push((sigma_s, phase));
     }
 
     /// The scattering media present: each one's σ_s (m⁻¹) and phase function.
     #[inline]
     pub fn scatterers(&self) -> &[(SampledSpectrum, PhaseFunction)] {
-        &self.parts[..self.n]
+        &self.parts
     }
 
     /// Choose which medium scatters, by each medium's share of σ_s at the hero wavelength
@@ -154,39 +153,47 @@ impl MediaSet {
 
     /// Sample every medium's coefficients at the path's wavelengths.
     pub fn for_path(&self, lambda: &SampledWavelengths) -> PathMedia<'_> {
-        let mut coeffs = [SampledCoefficients::default(); MAX_MEDIA];
-        for (c, m) in coeffs.iter_mut().zip(&self.media) {
-            *c = m.sample_coefficients(lambda);
-        }
+        let coeffs = self.media.iter().map(|m| m.sample_coefficients(lambda)).collect();
         PathMedia { set: self, coeffs }
     }
 }
 
 /// Combined-majorant cursor over all media along one ray.
 struct Cursor<'a> {
-    sources: [SegmentSource<'a>; MAX_MEDIA],
+    sources: ArrayVec<SegmentSource<'a>, MAX_MEDIA>,
     /// Current segment (t0, t1, dmax) of each medium; t0 = ∞ when exhausted.
-    cur: [(f32, f32, f32); MAX_MEDIA],
-    n: usize,
+    cur: ArrayVec<(f32, f32, f32), MAX_MEDIA>,
 }
 
 const DONE: (f32, f32, f32) = (f32::INFINITY, f32::INFINITY, 0.0);
 
 impl<'a> Cursor<'a> {
-    fn new(pm: &PathMedia<'a>, o: Vec3, d: Vec3, t_end: f32, grids_only: bool) -> Self {
-        let n = pm.set.media.len();
-        let mut sources = [SegmentSource::Empty; MAX_MEDIA];
-        let mut cur = [DONE; MAX_MEDIA];
-        for i in 0..n {
-            let m = &pm.set.media[i];
-            if grids_only && m.is_analytic() {
-                continue;
+    /// The cursor along `o + t d` over `[0, t_end)`; `intervals`, when given, are the
+    /// ray's intervals in each medium, already computed for the same ray (a
+    /// [`super::RaySegment`]), so mesh-bounded media cast no parity rays again.
+    fn new(
+        pm: &PathMedia<'a>,
+        o: Vec3,
+        d: Vec3,
+        t_end: f32,
+        grids_only: bool,
+        intervals: Option<&[Intervals]>,
+    ) -> Self {
+        let mut sources = ArrayVec::new();
+        let mut cur = ArrayVec::new();
+        for (i, m) in pm.set.media.iter().enumerate() {
+            let mut source = SegmentSource::Empty;
+            if !(grids_only && m.is_analytic()) {
+                let st = pm.coeffs[i].sigma_t().max_component();
+                source = match intervals.and_then(|iv| iv.get(i)) {
+                    Some(iv) => m.segments_in(*iv, o, d, st),
+                    None => m.segments(o, d, t_end, st),
+                };
             }
-            let st = pm.coeffs[i].sigma_t().max_component();
-            sources[i] = m.segments(o, d, t_end, st);
-            cur[i] = sources[i].next_segment().unwrap_or(DONE);
+            cur.push(source.next_segment().unwrap_or(DONE));
+            sources.push(source);
         }
-        Self { sources, cur, n }
+        Self { sources, cur }
     }
 
     /// Majorant on [t, next breakpoint) and that breakpoint.
@@ -194,7 +201,7 @@ impl<'a> Cursor<'a> {
     fn piece(&mut self, pm: &PathMedia<'_>, t: f32) -> (SampledSpectrum, f32) {
         let mut sigma = SampledSpectrum::ZERO;
         let mut next = f32::INFINITY;
-        for i in 0..self.n {
+        for i in 0..self.cur.len() {
             while self.cur[i].1 <= t {
                 self.cur[i] = self.sources[i].next_segment().unwrap_or(DONE);
             }
@@ -227,7 +234,7 @@ impl<'a> PathMedia<'a> {
     #[inline]
     fn point(&self, cursor: &Cursor<'_>, p: Vec3, t: f32) -> MediumPoint {
         let mut mp = MediumPoint::EMPTY;
-        for i in 0..cursor.n {
+        for i in 0..cursor.cur.len() {
             let (t0, t1, _) = cursor.cur[i];
             if !(t0 <= t && t < t1) {
                 continue;
@@ -246,12 +253,15 @@ impl<'a> PathMedia<'a> {
     /// Delta tracking along the ray `o + t d` (unit d) over `[0, t_end)`: calls
     /// `on_collision(p, point, σ_maj, T_maj)` at every tentative collision, which returns
     /// whether to go on. Returns the majorant transmittance from the last collision to the
-    /// end (all ones when the callback stopped the walk).
+    /// end (all ones when the callback stopped the walk). `intervals`: the ray's
+    /// intervals per medium when the caller already has them (see `Cursor::new`).
+    #[allow(clippy::too_many_arguments)]
     pub fn sample_t_maj(
         &self,
         o: Vec3,
         d: Vec3,
         t_end: f32,
+        intervals: Option<&[Intervals]>,
         rng: &mut Pcg32,
         mut on_collision: impl FnMut(
             Vec3,
@@ -261,7 +271,7 @@ impl<'a> PathMedia<'a> {
             &mut Pcg32,
         ) -> bool,
     ) -> TrackEnd {
-        let mut cursor = Cursor::new(self, o, d, t_end, false);
+        let mut cursor = Cursor::new(self, o, d, t_end, false, intervals);
         let mut t_maj = SampledSpectrum::ONE;
         let mut t = 0.0f32;
         let mut steps = 0u32;
@@ -330,7 +340,7 @@ impl<'a> PathMedia<'a> {
         let mut r_l = SampledSpectrum::ONE;
         if any_grid && !tr.is_black() {
             // Ratio tracking over the grid media only (their majorants).
-            let mut cursor = Cursor::new(self, o, d, t_end, true);
+            let mut cursor = Cursor::new(self, o, d, t_end, true, None);
             let mut t = 0.0f32;
             let mut steps = 0u32;
             loop {
