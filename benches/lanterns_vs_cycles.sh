@@ -31,8 +31,10 @@
 #   (extrapolated along error ~ 1/sqrt(t) outside them), and its ratio to Cycles' time.
 #
 # Runtime of one default run (both scenes, CYCLES_SPP=64, BRUME_SPP="16 32 64 128 256",
-# two seeds, no LIGHT_SAMPLERS) on the shared 2-core VM: about NN min; each extra entry
-# in LIGHT_SAMPLERS adds about NN min (brume's share).
+# two seeds, no LIGHT_SAMPLERS): 15 min on the shared 2-core VM while other builds ran
+# (load ~5.5), 2026-12-18: Cycles ~3 min (bpy start-up included), brume ~12 min (3.5 clear,
+# 8.5 mist). Each entry of LIGHT_SAMPLERS is one brume pass (~12 min at today's speed), so
+# LIGHT_SAMPLERS="bvh power" takes ~27 min; trim with SCENES or FOG_BRUME_SPP.
 #
 # Env overrides:
 #   SCENES          scenes to run (default "lanterns lanterns_fog")
