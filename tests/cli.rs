@@ -212,6 +212,7 @@ fn bad_flag_values_are_errors() {
         ("--spp", "0", "spp"),
         ("--width", "0", "width"),
         ("--max-depth", "0", "depth"),
+        ("--light-sampler", "bogus", "--light-sampler"),
     ] {
         let out = brume(&["render", &scene, flag, val, "-o", png.to_str().unwrap()]);
         let stderr = String::from_utf8_lossy(&out.stderr);
@@ -393,5 +394,32 @@ fn scene_file_assets_placed_twice_are_instances() {
     let bad = brume(&["info", &write("bad.toml", "[render]\ninstancing = \"sometimes\"\n")]);
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && err.contains("render.instancing"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// `brume info` names the light sampler; `[render] light_sampler` picks another; a bad
+/// value is an error naming the key.
+#[test]
+fn light_sampler_is_reported_and_chosen_by_the_scene_file() {
+    let d = scratch("light_sampler");
+    let asset = repo("tests/fixtures/good/triangle.gltf");
+    let lights = "[[light]]\nkind = \"point\"\nposition = [0, 2, 0]\nintensity = 10\n\
+                  [[light]]\nkind = \"point\"\nposition = [3, 2, 0]\nintensity = 40\n";
+    let write = |name: &str, render: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, format!("{render}[[asset]]\npath = {asset:?}\n{lights}"))
+            .expect("write scene");
+        p.to_string_lossy().into_owned()
+    };
+    let default = brume(&["info", &write("default.toml", "")]);
+    let text = String::from_utf8_lossy(&default.stdout);
+    assert!(default.status.success(), "{}", String::from_utf8_lossy(&default.stderr));
+    assert!(text.contains("light selection: light BVH (2 bounded lights"), "{text}");
+    let power = brume(&["info", &write("power.toml", "[render]\nlight_sampler = \"power\"\n")]);
+    let text = String::from_utf8_lossy(&power.stdout);
+    assert!(text.contains("light selection: by power (2 lights)"), "{text}");
+    let bad = brume(&["info", &write("bad.toml", "[render]\nlight_sampler = \"best\"\n")]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && err.contains("render.light_sampler"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }

@@ -418,3 +418,57 @@ fn bvh_power_and_uniform_renders_agree() {
     assert_same_mean("bvh vs power", &a, &b);
     assert_same_mean("bvh vs uniform", &a, &c);
 }
+
+/// Steering scattering directions in fog towards the nearest lamp (one-sample MIS with the
+/// phase function) changes the noise, not the image: a lamp in a fog box over a floor,
+/// rendered with and without it, agrees within the noise, and the steered render is less
+/// noisy at equal samples (the double-scattering halo is what it is for).
+#[test]
+fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
+    use brume::scene::{BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc, SpectrumDesc};
+    let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
+    s.lights.push(point(30.0, Vec3::new(0.0, 1.5, 0.0), [1.0, 0.9, 0.7]));
+    s.media.push(MediumDesc {
+        name: "fog".into(),
+        coefficients: CoefficientsDesc::Explicit {
+            sigma_s: SpectrumDesc::Constant(0.35),
+            sigma_a: SpectrumDesc::Constant(0.02),
+        },
+        density: DensityDesc::Constant,
+        bounds: BoundsDesc::Box {
+            transform: Mat4::from_scale_rotation_translation(
+                Vec3::new(12.0, 5.0, 12.0),
+                glam::Quat::IDENTITY,
+                Vec3::new(0.0, 2.5, 0.0),
+            ),
+        },
+        phase: PhaseDesc::HenyeyGreenstein { g: 0.5 },
+    });
+    let render = |guiding: bool, seed: u64| -> Vec<f64> {
+        let settings = RenderSettings {
+            width: 24,
+            height: 16,
+            spp: 96,
+            max_depth: 4,
+            seed,
+            lamp_guiding: guiding,
+            ..Default::default()
+        };
+        let camera = Camera::look_at(Vec3::new(0.0, 1.5, 5.0), Vec3::new(0.0, 1.2, 0.0), Vec3::Y, 0.9);
+        let mut r = Renderer::new(settings);
+        r.world_mut().insert_resource(CameraOverride(camera));
+        r.set_scene(s.clone());
+        r.prepare().expect("prepare");
+        while r.render_pass().expect("pass") {}
+        r.finish().expect("finish");
+        luminances(&r.world().resource::<DevelopedImage>().linear)
+    };
+    let (g1, g2) = (render(true, 1), render(true, 2));
+    let (n1, n2) = (render(false, 3), render(false, 4));
+    assert_same_mean("guided vs phase sampling", &g1, &n1);
+    // Two-seed noise of each strategy (E|A − B|² = 2 Var).
+    let noise = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>();
+    let (vg, vn) = (noise(&g1, &g2), noise(&n1, &n2));
+    eprintln!("two-seed squared differences: guided {vg:.3e}, phase only {vn:.3e}");
+    assert!(vg < vn, "steering should lower the noise: {vg:.3e} vs {vn:.3e}");
+}

@@ -269,3 +269,15 @@ fn distribution2d_chi2() {
         1e-6,
     );
 }
+
+/// Directions uniform in the polar angle about an axis (steering towards a lamp in fog):
+/// density 1/(2π² sin θ), singular but integrable at the axis.
+#[test]
+fn uniform_angle_about_an_axis_chi2() {
+    use brume::sampling::{sample_uniform_angle, uniform_angle_pdf};
+    let axis = glam::Vec3::new(0.2, 0.9, -0.3).normalize();
+    chi2_sphere("uniform_angle", 400_000, |u, _| Some(sample_uniform_angle(axis, u)), |w| {
+        uniform_angle_pdf(axis, w)
+    })
+    .assert_ok();
+}

@@ -51,6 +51,8 @@ pub struct Effects {
     pub chromatic_media: bool,
     /// Equiangular sampling towards point/spot lights is on (media analytic, lights present).
     pub equiangular: bool,
+    /// Scattering directions in media are partly steered towards the nearest lamp.
+    pub lamp_guiding: bool,
     /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded).
     pub volume_budget: u32,
     /// The sky, described (None: no sky).
@@ -113,6 +115,9 @@ impl fmt::Display for Effects {
                     "equiangular sampling towards point/spot lights (MIS with distance sampling)"
                         .into(),
                 );
+            }
+            if self.lamp_guiding {
+                on.push("scattering directions steered towards the nearest lamp (MIS with the phase function)".into());
             }
             match self.volume_budget {
                 u32::MAX => on.push("volume scattering: unbounded".into()),

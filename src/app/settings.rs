@@ -40,6 +40,9 @@ pub struct RenderSettings {
     /// How next-event estimation chooses a light: the light BVH (default), by power, or
     /// uniformly (see [`crate::lights::LightSampler`]).
     pub light_sampler: crate::lights::LightSampler,
+    /// Steer half of the scattering directions in media towards the nearest point or spot
+    /// light (default on; see [`crate::integrator::LAMP_GUIDE_SHARE`]).
+    pub lamp_guiding: bool,
     /// Whether meshes placed more than once are stored once and instanced through a
     /// two-level BVH (default on; off flattens every copy).
     pub instancing: crate::accel::Instancing,
@@ -89,6 +92,7 @@ impl Default for RenderSettings {
             max_volume_events: u32::MAX,
             equiangular: true,
             light_sampler: crate::lights::LightSampler::Bvh,
+            lamp_guiding: true,
             instancing: crate::accel::Instancing::On,
             keep_sun_lamp: false,
             sky_table: (crate::sky::SkyTable::DEFAULT_WIDTH, crate::sky::SkyTable::DEFAULT_HEIGHT),

@@ -624,6 +624,9 @@ pub fn finish_build(
             && !media.0.is_empty()
             && !media.0.has_grid()
             && lights.0.has_positional(),
+        lamp_guiding: settings.lamp_guiding
+            && !media.0.is_empty()
+            && lights.0.nearest_lamp(glam::Vec3::ZERO).is_some(),
         volume_budget: settings.max_volume_events,
         light_sampler: lights.0.sampler_description(),
         sky: sky_info.and_then(|s| s.0.clone()),
@@ -665,6 +668,7 @@ pub fn trace_pass(
         max_depth: settings.max_depth,
         max_volume_events: settings.max_volume_events,
         equiangular: settings.equiangular,
+        lamp_guiding: settings.lamp_guiding,
     };
     let first = progress.samples_done;
     let film = &mut film.0;

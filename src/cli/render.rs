@@ -47,6 +47,10 @@ pub struct RenderArgs {
     /// sampling alone; for comparisons).
     #[arg(long = "no-equiangular")]
     pub no_equiangular: bool,
+    /// Turn off steering scattering directions in fog towards the nearest lamp (the
+    /// phase function alone; for comparisons).
+    #[arg(long = "no-lamp-guiding")]
+    pub no_lamp_guiding: bool,
     /// Meshes placed more than once (glTF nodes sharing a mesh, EXT_mesh_gpu_instancing,
     /// scene-file assets placed twice): `on` (default) stores each once and instances it
     /// through a two-level BVH; `off` flattens every copy into one BVH (faster where many

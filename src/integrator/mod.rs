@@ -5,4 +5,4 @@ mod pass;
 mod path;
 
 pub use pass::render_pass;
-pub use path::{PathSettings, PathStats, RR_START_DEPTH, SceneView, li};
+pub use path::{LAMP_GUIDE_SHARE, PathSettings, PathStats, RR_START_DEPTH, SceneView, li};

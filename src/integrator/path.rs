@@ -27,11 +27,17 @@ use crate::lights::{LightContext, LightSet, SegmentContext, ShadowTarget};
 use crate::material::{MaterialTable, SurfaceResponse};
 use crate::math::Frame;
 use crate::media::{MediaSet, PathMedia, PhaseFunction, RaySegment};
-use crate::sampling::{Equiangular, Pcg32, Sampler};
+use crate::sampling::{Equiangular, Pcg32, Sampler, sample_uniform_angle, uniform_angle_pdf};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
 /// Path depth from which Russian roulette may end paths.
 pub const RR_START_DEPTH: u32 = 5;
+
+/// Share of scattering directions in media steered towards the nearest point or spot
+/// light ([`crate::sampling::angular`]), the rest sampled by the phase function; one-sample
+/// MIS over both (balance heuristic). 0.5 measured best of 0.25 / 0.5 on
+/// `scenes/streetlamp.toml` (README, "Lamp halos in fog").
+pub const LAMP_GUIDE_SHARE: f32 = 0.5;
 
 /// Most alpha pass-throughs followed along one path segment before giving up (keeps
 /// stacks of transparent quads from looping without bound).
@@ -60,6 +66,9 @@ pub struct PathSettings {
     /// Equiangular sampling towards point and spot lights in analytic media, MIS-combined
     /// with distance sampling (off: distance sampling alone).
     pub equiangular: bool,
+    /// Steer a share of the scattering directions in media towards the nearest point or
+    /// spot light ([`LAMP_GUIDE_SHARE`]; off: the phase function alone).
+    pub lamp_guiding: bool,
 }
 
 /// Per-thread counters (no atomics in the hot loop).
@@ -75,7 +84,9 @@ pub struct PathStats {
 #[derive(Clone, Copy)]
 enum Scatter<'a> {
     Surface { bsdf: &'a Bsdf, frame: &'a Frame, ng: Vec3, p_error: Vec3 },
-    Volume { phase: PhaseFunction },
+    /// `guide`: the unit direction towards the lamp that a share of the scattering
+    /// directions is steered to (see [`LAMP_GUIDE_SHARE`]).
+    Volume { phase: PhaseFunction, guide: Option<Vec3> },
 }
 
 impl Scatter<'_> {
@@ -90,11 +101,24 @@ impl Scatter<'_> {
                 }
                 (bsdf.eval(wo_l, wi_l) * wi_l.z.abs(), bsdf.pdf(wo_l, wi_l))
             }
-            Scatter::Volume { phase } => {
+            Scatter::Volume { phase, guide } => {
                 let p = phase.eval(wo, wi);
-                (SampledSpectrum::splat(p), phase.pdf(wo, wi))
+                (SampledSpectrum::splat(p), volume_direction_pdf(phase, guide, wo, wi))
             }
         }
+    }
+}
+
+/// Solid-angle pdf of a scattering direction in a medium: the phase function's, mixed with
+/// the steering towards a lamp when there is one.
+#[inline]
+fn volume_direction_pdf(phase: PhaseFunction, guide: Option<Vec3>, wo: Vec3, wi: Vec3) -> f32 {
+    let p = phase.pdf(wo, wi);
+    match guide {
+        Some(axis) => {
+            (1.0 - LAMP_GUIDE_SHARE) * p + LAMP_GUIDE_SHARE * uniform_angle_pdf(axis, wi)
+        }
+        None => p,
     }
 }
 
@@ -443,6 +467,14 @@ pub fn li<const MEDIA: bool>(
                                     sigma_s,
                                 });
                                 let ctx = LightContext::medium(p);
+                                let guide = if settings.lamp_guiding {
+                                    scene.lights.nearest_lamp(p).and_then(|q| {
+                                        let axis = (q - p).normalize_or_zero();
+                                        (axis != Vec3::ZERO).then_some(axis)
+                                    })
+                                } else {
+                                    None
+                                };
                                 l += beta
                                     * sample_direct::<MEDIA>(
                                         scene,
@@ -450,21 +482,36 @@ pub fn li<const MEDIA: bool>(
                                         rng,
                                         &ctx,
                                         wo,
-                                        Scatter::Volume { phase },
+                                        Scatter::Volume { phase, guide },
                                         r_u,
                                         eq,
                                         lambda,
                                         sampler,
                                         stats,
                                     );
-                                match phase.sample(wo, sampler.next_2d()) {
-                                    Some(ps) if ps.pdf > 0.0 => {
-                                        beta *= ps.p / ps.pdf;
-                                        r_l = r_u / ps.pdf;
+                                let u_dir = sampler.next_2d();
+                                let u_guide = sampler.next_1d();
+                                let wi = match guide {
+                                    Some(axis) if u_guide < LAMP_GUIDE_SHARE => {
+                                        Some(sample_uniform_angle(axis, u_dir))
+                                    }
+                                    _ => phase.sample(wo, u_dir).map(|ps| ps.wi),
+                                };
+                                let (pv, pdf) = match wi {
+                                    Some(wi) => (
+                                        phase.eval(wo, wi),
+                                        volume_direction_pdf(phase, guide, wo, wi),
+                                    ),
+                                    None => (0.0, 0.0),
+                                };
+                                match wi {
+                                    Some(wi) if pdf > 0.0 && pdf.is_finite() && pv > 0.0 => {
+                                        beta *= pv / pdf;
+                                        r_l = r_u / pdf;
                                         prev_ctx = ctx;
                                         specular = false;
                                         scattered = true;
-                                        ray = Ray::new(p, ps.wi);
+                                        ray = Ray::new(p, wi);
                                     }
                                     _ => terminated = true,
                                 }

@@ -159,6 +159,8 @@ pub struct LightSet {
     sky_index: Option<u32>,
     sun_index: Option<u32>,
     has_positional: bool,
+    /// Point and spot lights: (position, intensity as film luminance).
+    lamps: Vec<(Vec3, f32)>,
 }
 
 /// Film luminance of a spectrum-valued function, averaged over a fixed stratified set of
@@ -497,7 +499,16 @@ impl LightSet {
                 }))
             }
         };
+        let lamps = lights
+            .iter()
+            .zip(&bounds)
+            .filter_map(|(l, b)| match l {
+                Light::Point { p, .. } | Light::Spot { p, .. } if b.phi > 0.0 => Some((*p, b.phi)),
+                _ => None,
+            })
+            .collect();
         Self {
+            lamps,
             lights,
             selector,
             sampler,
@@ -717,6 +728,24 @@ impl LightSet {
             Light::Point { p, .. } | Light::Spot { p, .. } => Some(*p),
             _ => None,
         }
+    }
+
+    /// The point or spot light whose irradiance at `p` is largest (I/d²), for steering
+    /// scattering directions in media; `None` without such lights, or with more than 64
+    /// (a linear scan per volume vertex would then cost more than it saves).
+    #[inline]
+    pub fn nearest_lamp(&self, p: Vec3) -> Option<Vec3> {
+        if self.lamps.is_empty() || self.lamps.len() > 64 {
+            return None;
+        }
+        let mut best = (0.0f32, None);
+        for &(q, i) in &self.lamps {
+            let d2 = (q - p).length_squared().max(1e-12);
+            if i / d2 > best.0 {
+                best = (i / d2, Some(q));
+            }
+        }
+        best.1
     }
 
     /// True when the scene has a point or spot light.

@@ -8,12 +8,14 @@
 //!
 //! This module knows nothing about scenes, spectra or materials.
 
+pub mod angular;
 pub mod distribution;
 pub mod equiangular;
 pub mod rng;
 pub mod sampler;
 pub mod warp;
 
+pub use angular::{sample_uniform_angle, uniform_angle_pdf};
 pub use distribution::{Distribution1D, Distribution2D};
 pub use equiangular::Equiangular;
 pub use rng::{Pcg32, hash3, mix_bits, u32_to_unit_f32};
