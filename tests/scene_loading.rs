@@ -237,12 +237,19 @@ fn good_triangle_gltf() {
         Some(true),
         "scene extras"
     );
-    // No NORMAL → flat normals = geometric normal +Z of the CCW triangle in the XY plane.
-    assert!(
-        m.mesh.normals.iter().all(|n| *n == glam::Vec3::Z),
-        "flat normals: {:?}",
-        m.mesh.normals
-    );
+    // No NORMAL → flat shading: no normals stored, the geometric normal +Z of the CCW
+    // triangle in the XY plane shades.
+    assert!(m.mesh.normals.is_empty(), "no normals stored: {:?}", m.mesh.normals);
+    let g = brume::accel::SceneGeometry::build(&[brume::accel::Placement {
+        mesh: Arc::clone(&m.mesh),
+        transform: m.transform,
+    }]);
+    let [a, b, c] = g.triangle_positions(brume::accel::NO_INSTANCE, 0);
+    let c = (a + b + c) / 3.0;
+    let probe = brume::geometry::Ray::new(c + glam::Vec3::Z * 5.0, -glam::Vec3::Z);
+    let hit = g.intersect(&probe).expect("the triangle is hit");
+    let sg = g.surface(&hit);
+    assert_eq!((sg.ng, sg.ns), (glam::Vec3::Z, glam::Vec3::Z), "flat shading by +Z");
     assert_eq!(s.materials[m.mesh.material as usize].base_color, [1.0, 0.0, 0.0, 1.0], "material");
     assert_eq!(s.info.generator.as_deref(), Some("brume tests/fixtures/generate.py"), "generator");
 }
@@ -386,7 +393,7 @@ fn triangle_without_indices() {
     let d = shared_or_skip!("triangle_without_indices");
     let s = load_ok(&gltf_asset(&d, "TriangleWithoutIndices/glTF/TriangleWithoutIndices.gltf"));
     assert_eq!(s.triangle_count(), 1, "one triangle");
-    assert_eq!(s.meshes[0].mesh.normals.len(), 3, "flat normals generated");
+    assert!(s.meshes[0].mesh.normals.is_empty(), "flat: no normals stored");
 }
 
 #[test]

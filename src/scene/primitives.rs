@@ -91,31 +91,36 @@ pub fn smooth_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
     acc.into_iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect()
 }
 
-/// Flat shading: un-indexes the mesh (3 fresh vertices per triangle, attributes copied) and
-/// gives each triangle its geometric normal, as glTF requires when NORMAL is absent.
-/// Tangents are dropped (meaningless without authored normals).
+/// Flat shading with stored normals: un-indexes the mesh (3 fresh vertices per triangle,
+/// UV sets and colours copied) and gives each triangle its geometric normal. Tangents are
+/// dropped (meaningless without authored normals). The glTF loader uses it only for a
+/// normal-mapped primitive without NORMAL (MikkTSpace needs vertex normals); otherwise a
+/// mesh without normals is shaded flat by the geometric normal at no memory cost.
 pub fn flatten_with_face_normals(m: &mut MeshData) {
+    fn per_corner<T: Copy>(v: &[T], indices: &[u32], n: usize, fallback: T) -> Vec<T> {
+        if v.len() != n || v.is_empty() {
+            return Vec::new();
+        }
+        indices.iter().map(|&i| v.get(i as usize).copied().unwrap_or(fallback)).collect()
+    }
     let tri_count = m.indices.len() / 3;
+    let corners = m.indices.get(..tri_count * 3).unwrap_or(&[]);
+    let n = m.positions.len();
     let mut positions = Vec::with_capacity(tri_count * 3);
     let mut normals = Vec::with_capacity(tri_count * 3);
-    let has_uv = m.uvs.len() == m.positions.len() && !m.uvs.is_empty();
-    let mut uvs = Vec::with_capacity(if has_uv { tri_count * 3 } else { 0 });
-    for t in m.indices.chunks_exact(3) {
+    for t in corners.chunks_exact(3) {
         let p = |i: u32| m.positions.get(i as usize).copied().unwrap_or(Vec3::ZERO);
         let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
         let n = (b - a).cross(c - a).try_normalize().unwrap_or(Vec3::Y);
         positions.extend_from_slice(&[a, b, c]);
         normals.extend_from_slice(&[n, n, n]);
-        if has_uv {
-            for &i in t {
-                uvs.push(m.uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO));
-            }
-        }
     }
+    m.uvs = per_corner(&m.uvs, corners, n, Vec2::ZERO);
+    m.uvs1 = per_corner(&m.uvs1, corners, n, Vec2::ZERO);
+    m.colors = per_corner(&m.colors, corners, n, Vec4::ONE);
     m.indices = (0..positions.len() as u32).collect();
     m.positions = positions;
     m.normals = normals;
-    m.uvs = uvs;
     m.tangents = Vec::<Vec4>::new();
 }
 

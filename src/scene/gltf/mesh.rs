@@ -97,13 +97,13 @@ impl Loader<'_> {
         if let Some(&bad) = raw.iter().find(|&&i| i as usize >= n) {
             return Err(K::IndexOutOfRange { mesh: name, index: bad as i64, len: n });
         }
-        let indices = triangulate(mode, &raw);
         if mode == Mode::Triangles && !raw.len().is_multiple_of(3) {
             self.scene
                 .info
                 .warnings
                 .push(format!("mesh \"{name}\": {} trailing indices ignored", raw.len() % 3));
         }
+        let indices = triangulate(mode, raw);
 
         // Optional attributes.
         let mut normals = Vec::new();
@@ -172,8 +172,23 @@ impl Loader<'_> {
             indices,
             material,
         };
+        // Normal map without tangents: MikkTSpace tangents from the normal texture's UV set
+        // (below), which need vertex normals.
+        let normal_set = self
+            .scene
+            .materials
+            .get(m.material as usize)
+            .and_then(|mat| mat.normal_texture)
+            .map(|t| t.texcoord);
         if normals.is_empty() {
-            flatten_with_face_normals(&mut m);
+            // No NORMAL: flat shading by the geometric normal (glTF 2.0 §3.7.2.1), which the
+            // renderer uses where a mesh stores no normals; authored tangents are meaningless
+            // then. Only a normal map that needs generated tangents still un-indexes the mesh
+            // into per-face normals.
+            m.tangents.clear();
+            if normal_set.is_some() {
+                flatten_with_face_normals(&mut m);
+            }
         } else {
             let ok = normals.iter().all(|v| v.is_finite() && v.length_squared() > 1e-12);
             if ok {
@@ -190,13 +205,6 @@ impl Loader<'_> {
             self.scene.info.warnings.push(format!("mesh \"{}\": no triangles; skipped", m.name));
             return Ok(None);
         }
-        // Normal map without tangents: MikkTSpace from the normal texture's UV set.
-        let normal_set = self
-            .scene
-            .materials
-            .get(m.material as usize)
-            .and_then(|mat| mat.normal_texture)
-            .map(|t| t.texcoord);
         if let Some(set) = normal_set
             && m.tangents.is_empty()
         {
@@ -295,8 +303,9 @@ impl Loader<'_> {
     }
 }
 
-/// Converts an index list of `mode` to a triangle list (glTF 2.0 §3.7.2.1 orderings).
-fn triangulate(mode: Mode, idx: &[u32]) -> Vec<u32> {
+/// Converts an index list of `mode` to a triangle list (glTF 2.0 §3.7.2.1 orderings); a
+/// list is truncated in place (no copy).
+fn triangulate(mode: Mode, mut idx: Vec<u32>) -> Vec<u32> {
     let mut out = Vec::new();
     match mode {
         Mode::TriangleStrip => {
@@ -318,8 +327,8 @@ fn triangulate(mode: Mode, idx: &[u32]) -> Vec<u32> {
             }
         }
         _ => {
-            let whole = idx.len() / 3 * 3;
-            out.extend_from_slice(idx.get(..whole).unwrap_or(&[]));
+            idx.truncate(idx.len() / 3 * 3);
+            return idx;
         }
     }
     out
@@ -331,15 +340,19 @@ mod tests {
 
     #[test]
     fn strip_and_fan_triangulation() {
-        let idx = [0, 1, 2, 3, 4];
+        let idx = vec![0, 1, 2, 3, 4];
         assert_eq!(
-            triangulate(Mode::TriangleStrip, &idx),
+            triangulate(Mode::TriangleStrip, idx.clone()),
             vec![0, 1, 2, 1, 3, 2, 2, 3, 4],
             "strip"
         );
-        assert_eq!(triangulate(Mode::TriangleFan, &idx), vec![1, 2, 0, 2, 3, 0, 3, 4, 0], "fan");
-        assert_eq!(triangulate(Mode::Triangles, &idx), vec![0, 1, 2], "list, trailing dropped");
-        assert!(triangulate(Mode::TriangleFan, &[]).is_empty(), "empty fan");
-        assert!(triangulate(Mode::TriangleStrip, &[0, 1]).is_empty(), "short strip");
+        assert_eq!(
+            triangulate(Mode::TriangleFan, idx.clone()),
+            vec![1, 2, 0, 2, 3, 0, 3, 4, 0],
+            "fan"
+        );
+        assert_eq!(triangulate(Mode::Triangles, idx), vec![0, 1, 2], "list, trailing dropped");
+        assert!(triangulate(Mode::TriangleFan, vec![]).is_empty(), "empty fan");
+        assert!(triangulate(Mode::TriangleStrip, vec![0, 1]).is_empty(), "short strip");
     }
 }

@@ -10,7 +10,9 @@
 //! a panic.
 //!
 //! Decisions (see also `error.rs`):
-//! - Missing NORMAL → flat normals (un-indexed), as the glTF spec requires. NORMAL present
+//! - Missing NORMAL → flat shading, as the glTF spec requires: the mesh stores no normals
+//!   and the renderer shades with the geometric normal (a normal-mapped primitive is
+//!   un-indexed into per-face normals instead, for its generated tangents). NORMAL present
 //!   but with a non-finite or zero vector → smooth area-weighted normals are regenerated for
 //!   that primitive, with a warning. Non-finite UVs → error; non-finite tangents → dropped.
 //! - TRIANGLE_STRIP / TRIANGLE_FAN are triangulated (spec §3.7.2.1 winding);
@@ -94,6 +96,9 @@ fn load_inner(path: &Path) -> Result<LoadedScene, K> {
     // any *required* extension it does not know, but we only refuse those that change
     // geometry (the others are warnings).
     let g = gltf::Gltf::from_slice_without_validation(&bytes).map_err(map_gltf_error)?;
+    // The parse copied the GLB BIN chunk into `g.blob`: free the file's bytes now, not at
+    // the end of the load (a 1 M-triangle mesh is ~18 MB of them).
+    drop(bytes);
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
     let doc = g.document;
     for ext in doc.extensions_required() {

@@ -10,7 +10,8 @@ pub struct MeshData {
     pub name: String,
     /// Vertex positions, local space, metres (finite: loaders reject NaN/Inf).
     pub positions: Vec<Vec3>,
-    /// Per-vertex unit normals, same length as `positions` (generated when absent).
+    /// Per-vertex unit normals, same length as `positions`, or empty: flat shading by the
+    /// geometric normal (a glTF primitive without NORMAL).
     pub normals: Vec<Vec3>,
     /// Per-vertex texture coordinates set 0 (empty when absent).
     pub uvs: Vec<Vec2>,
