@@ -15,9 +15,20 @@
 //! (0.57×) where many copies overlap (1000 spheres packed so ~7 overlap at a point: the top
 //! level cannot separate them, a flat BVH splits inside them), hence the switch.
 //!
+//! Memory: per primitive a set stores its three vertices in BVH order (36 B) and its
+//! material (4 B), plus vertex indices (12 B) only when some mesh of the set has shading
+//! attributes (normals, UVs, tangents, colours: stored per vertex, each only if some mesh
+//! has it) and a shape index (4 B) only when the set has analytic shapes; the BVH's
+//! `primitive_indices` are dropped once the primitives are in its order, which the packing
+//! reaches by permuting the vertices in place. A mesh of positions and indices only (a
+//! terrain) thus costs ~48 B per triangle with its CWBVH nodes. Sets of more than 131 072
+//! primitives are built in pieces ([`Chunking`], `chunked.rs`) to bound the builder's
+//! temporaries.
+//!
 //! This module knows nothing about ECS: [`SceneGeometry::build_with`] takes mesh and shape
 //! placements and returns the packed structure; `app` wraps it as a resource.
 
+mod chunked;
 mod instance;
 mod prims;
 
@@ -32,6 +43,7 @@ use obvhs::{
     ray::{Ray as BvhRay, RayHit},
 };
 
+pub use chunked::Chunking;
 pub use instance::Instance;
 use prims::PrimBvh;
 
@@ -39,10 +51,6 @@ use crate::geometry::{
     Cuboid, Disc, HeightField, Plane, Ray, RigidFrame, Shape, ShearedRay, Sphere,
 };
 use crate::scene::{MeshData, ShapeInstance, ShapeKind};
-
-/// `TriangleRecord::v[0]` of a primitive that is an analytic shape (`v[1]` is its index
-/// into the shape table).
-const SHAPE_TAG: u32 = u32::MAX;
 
 /// [`SurfaceHit::inst`] of a primitive of the world set (not instanced).
 pub const NO_INSTANCE: u32 = u32::MAX;
@@ -66,16 +74,6 @@ impl std::str::FromStr for Instancing {
             _ => Err(format!("instancing must be on or off (got '{s}')")),
         }
     }
-}
-
-/// Per-primitive data, in BVH order (then the unbounded planes).
-#[derive(Clone, Copy, Debug)]
-pub struct TriangleRecord {
-    /// Indices into the per-vertex arrays, front face counter-clockwise; for an analytic
-    /// shape `[u32::MAX, shape index, 0]`.
-    pub v: [u32; 3],
-    /// Material index.
-    pub material: u32,
 }
 
 /// What a primitive is.
@@ -216,6 +214,17 @@ impl SceneGeometry {
         shape_instances: &[ShapeInstance],
         instancing: Instancing,
     ) -> Self {
+        Self::build_chunked(placements, shape_instances, instancing, Chunking::DEFAULT)
+    }
+
+    /// [`Self::build_with`], with large BVHs built in pieces as `chunking` says (the
+    /// default keeps sets up to 131 072 primitives in one piece; see [`Chunking`]).
+    pub fn build_chunked(
+        placements: &[Placement],
+        shape_instances: &[ShapeInstance],
+        instancing: Instancing,
+        chunking: Chunking,
+    ) -> Self {
         let mut uses: HashMap<*const MeshData, usize> = HashMap::new();
         for p in placements {
             *uses.entry(Arc::as_ptr(&p.mesh)).or_default() += 1;
@@ -228,7 +237,7 @@ impl SceneGeometry {
         let flat: Vec<Placement> = flat.into_iter().cloned().collect();
 
         let mut build_time = Duration::ZERO;
-        let world = PrimBvh::build(&flat, shape_instances, &mut build_time);
+        let world = PrimBvh::build(&flat, shape_instances, &mut build_time, chunking);
         let (mut lo, mut hi) = world.bounds;
 
         // Prototypes, one per shared mesh, in first-use order.
@@ -238,7 +247,7 @@ impl SceneGeometry {
         for p in shared {
             let key = Arc::as_ptr(&p.mesh);
             let id = *prototype_of.entry(key).or_insert_with(|| {
-                prototypes.push(prims::build_prototype(&p.mesh, &mut build_time));
+                prototypes.push(prims::build_prototype(&p.mesh, &mut build_time, chunking));
                 (prototypes.len() - 1) as u32
             });
             let proto = &prototypes[id as usize];
@@ -334,7 +343,7 @@ impl SceneGeometry {
         self.world.planes.len()
     }
 
-    /// Bytes of the packed per-ray data, from element counts: triangle vertices and records,
+    /// Bytes of the packed per-ray data, from element counts: triangle vertices, materials,
     /// per-vertex shading attributes, BVH nodes and leaf indices, shapes (height-field
     /// samples and quadtrees included), instances and the top-level BVH.
     pub fn memory_bytes(&self) -> usize {
@@ -351,36 +360,34 @@ impl SceneGeometry {
 
     /// Number of primitives in the world set; world primitive indices are below this.
     pub fn prim_count(&self) -> usize {
-        self.world.records.len()
+        self.world.prim_count()
     }
 
     /// True when the scene has no primitive.
     pub fn is_empty(&self) -> bool {
-        self.world.records.is_empty() && self.instances.is_empty()
+        self.world.prim_count() == 0 && self.instances.is_empty()
     }
 
     /// Primitive `i` of the world set.
     #[inline]
     pub fn prim(&self, i: u32) -> Prim<'_> {
-        let rec = &self.world.records[i as usize];
-        if rec.v[0] == SHAPE_TAG {
-            Prim::Shape(&self.world.shapes[rec.v[1] as usize])
-        } else {
-            Prim::Triangle(self.world.triangle(i))
+        match self.world.shape_index(i) {
+            Some(s) => Prim::Shape(&self.world.shapes[s as usize]),
+            None => Prim::Triangle(self.world.triangle(i)),
         }
     }
 
     /// Material of primitive `i` of the world set.
     #[inline]
     pub fn prim_material(&self, i: u32) -> u32 {
-        self.world.records[i as usize].material
+        self.world.material(i)
     }
 
     /// The material of every stored primitive (world set and prototypes), with repeats.
     pub fn materials_used(&self) -> impl Iterator<Item = u32> + '_ {
         std::iter::once(&self.world)
             .chain(&self.prototypes)
-            .flat_map(|s| s.records.iter().map(|r| r.material))
+            .flat_map(|s| s.materials().iter().copied())
     }
 
     /// Prototype of instance `inst`.
@@ -391,13 +398,13 @@ impl SceneGeometry {
 
     /// Number of triangles of prototype `proto`.
     pub fn prototype_prim_count(&self, proto: u32) -> usize {
-        self.prototypes[proto as usize].records.len()
+        self.prototypes[proto as usize].prim_count()
     }
 
     /// Material of triangle `prim` of prototype `proto`.
     #[inline]
     pub fn prototype_material(&self, proto: u32, prim: u32) -> u32 {
-        self.prototypes[proto as usize].records[prim as usize].material
+        self.prototypes[proto as usize].material(prim)
     }
 
     /// World-space vertices of triangle `prim` of instance `inst` ([`NO_INSTANCE`]: of the
@@ -478,10 +485,10 @@ impl SceneGeometry {
     #[inline]
     pub fn hit_material(&self, hit: &SurfaceHit) -> u32 {
         if hit.inst == NO_INSTANCE {
-            self.world.records[hit.prim as usize].material
+            self.world.material(hit.prim)
         } else {
             let proto = self.instances[hit.inst as usize].prototype;
-            self.prototypes[proto as usize].records[hit.prim as usize].material
+            self.prototypes[proto as usize].material(hit.prim)
         }
     }
 

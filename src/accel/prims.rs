@@ -6,7 +6,7 @@
 //! touches only flat arrays (no indirection through `primitive_indices` at hit time).
 
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
 use obvhs::{
@@ -20,21 +20,40 @@ use obvhs::{
     triangle::Triangle,
 };
 
-use super::{Placement, SHAPE_TAG, SurfaceGeometry, TriangleRecord, shape_from_instance};
+use super::chunked::{Chunking, build_in_pieces};
+use super::{Placement, SurfaceGeometry, shape_from_instance};
 use crate::geometry::{Shape, ShearedRay, barycentric_point_error};
-use crate::scene::ShapeInstance;
+use crate::scene::{MeshData, ShapeInstance};
 
-/// Per-vertex shading attributes of the packed meshes (indexed by [`TriangleRecord::v`]).
+/// Per-vertex shading attributes of the packed meshes (indexed by [`PrimBvh::verts`]).
+/// Each array is empty when no mesh of the set has that attribute (a mesh without it gets
+/// the default where another has it): a mesh of positions and indices only stores none.
 #[derive(Debug, Default)]
 pub(crate) struct VertexAttributes {
+    /// Normals (zero where a mesh has none: the geometric normal shades).
     pub normals: Vec<Vec3>,
+    /// UV set 0 (zero where a mesh has none).
     pub uvs: Vec<Vec2>,
+    /// Tangents (zero where a mesh has none).
     pub tangents: Vec<Vec4>,
-    /// UV set 1 per vertex; empty when no mesh has one (saves the memory).
+    /// UV set 1.
     pub uvs1: Vec<Vec2>,
-    /// Vertex colours; empty when no mesh has any.
+    /// Vertex colours (white where a mesh has none).
     pub colors: Vec<Vec4>,
 }
+
+impl VertexAttributes {
+    fn is_empty(&self) -> bool {
+        self.normals.is_empty()
+            && self.uvs.is_empty()
+            && self.tangents.is_empty()
+            && self.uvs1.is_empty()
+            && self.colors.is_empty()
+    }
+}
+
+/// `PrimBvh::shape_of` of a triangle.
+const NOT_A_SHAPE: u32 = u32::MAX;
 
 /// The closest hit inside one [`PrimBvh`]: (t, primitive, barycentrics or local point).
 pub(crate) type LocalHit = (f32, u32, [f32; 3]);
@@ -51,13 +70,24 @@ pub(crate) struct ToWorld {
 }
 
 /// Primitives of one space in one CWBVH.
+///
+/// Per primitive (BVH leaf order, then the planes) it stores the three vertices (36 B) and
+/// the material (4 B); the vertex indices into the shading attributes only when the set has
+/// attributes, and the shape index only when it has shapes. The BVH's `primitive_indices`
+/// are dropped once the primitives are in its order.
 #[derive(Debug, Default)]
 pub(crate) struct PrimBvh {
     bvh: Option<CwBvh>,
-    /// Triangle vertices, BVH order (unused entries for shape leaves and planes).
+    /// Triangle vertices, BVH order (NaN entries for shape leaves and planes).
     positions: Vec<[Vec3; 3]>,
-    /// Primitive records: BVH leaves in BVH order, then the planes.
-    pub(crate) records: Vec<TriangleRecord>,
+    /// Material of each primitive.
+    materials: Vec<u32>,
+    /// Vertex indices into `attrs` of each primitive, front face counter-clockwise; empty
+    /// when `attrs` is.
+    verts: Vec<[u32; 3]>,
+    /// Index into `shapes` of each primitive ([`NOT_A_SHAPE`] for triangles); empty when
+    /// the set has no shapes.
+    shape_of: Vec<u32>,
     /// Analytic shapes.
     pub(crate) shapes: Vec<Shape>,
     /// (primitive index, shape index) of each infinite plane.
@@ -71,61 +101,83 @@ pub(crate) struct PrimBvh {
     pub(crate) bounds: (Vec3, Vec3),
 }
 
+/// The triangles of a list of placements, numbered across them (placements in order, each
+/// mesh's triangles in index order, degenerate ones included), read straight from the
+/// meshes: a vertex is transformed when it is needed, never stored twice.
+struct Triangles<'a> {
+    placements: &'a [Placement],
+    /// First triangle number of each placement, then the total.
+    first: Vec<u32>,
+    /// First vertex of each placement in the set's vertex attributes.
+    base: Vec<u32>,
+    /// Whether each placement's transform mirrors (its winding is then swapped).
+    flip: Vec<bool>,
+}
+
+impl<'a> Triangles<'a> {
+    fn new(placements: &'a [Placement]) -> Self {
+        let (mut first, mut base) = (vec![0u32], Vec::with_capacity(placements.len()));
+        let (mut t, mut v) = (0usize, 0usize);
+        for p in placements {
+            base.push(v as u32);
+            t += p.mesh.triangle_count();
+            v += p.mesh.positions.len();
+            first.push(t as u32);
+        }
+        assert!(t < u32::MAX as usize && v < u32::MAX as usize, "too many triangles or vertices");
+        let flip = placements.iter().map(|p| p.transform.determinant() < 0.0).collect();
+        Self { placements, first, base, flip }
+    }
+
+    /// Triangle `t` of placement `p`: world vertices, vertex indices into the set's
+    /// attributes (counter-clockwise = front in this space) and material.
+    #[inline]
+    fn get_in(&self, p: usize, t: usize) -> ([Vec3; 3], [u32; 3], u32) {
+        let pl = &self.placements[p];
+        let m = &pl.mesh;
+        let (a, mut b, mut c) = (m.indices[3 * t], m.indices[3 * t + 1], m.indices[3 * t + 2]);
+        // A mirroring transform reverses the winding (glTF 2.0 §3.7.4); swap to keep
+        // counter-clockwise = front in this space.
+        if self.flip[p] {
+            std::mem::swap(&mut b, &mut c);
+        }
+        let w = |i: u32| pl.transform.transform_point3(m.positions[i as usize]);
+        let base = self.base[p];
+        ([w(a), w(b), w(c)], [a + base, b + base, c + base], m.material)
+    }
+
+    /// Triangle number `g`.
+    #[inline]
+    fn get(&self, g: u32) -> ([Vec3; 3], [u32; 3], u32) {
+        let p = self.first.partition_point(|&f| f <= g) - 1;
+        self.get_in(p, (g - self.first[p]) as usize)
+    }
+}
+
 impl PrimBvh {
     /// Pack and build. Mesh placements are transformed into this set's space; degenerate
     /// (zero-area) triangles and zero-size shapes are dropped (they can never be hit and
-    /// would only waste BVH nodes). The build time is added to `build_time`.
+    /// would only waste BVH nodes). Large sets are built in pieces as `chunking` says. The
+    /// build time is added to `build_time`.
     pub fn build(
         placements: &[Placement],
         shape_instances: &[ShapeInstance],
         build_time: &mut Duration,
+        chunking: Chunking,
     ) -> Self {
-        let total_vertices: usize = placements.iter().map(|p| p.mesh.positions.len()).sum();
-        let total_tris: usize = placements.iter().map(|p| p.mesh.triangle_count()).sum();
-        let any_uv1 = placements.iter().any(|p| !p.mesh.uvs1.is_empty());
-        let any_color = placements.iter().any(|p| !p.mesh.colors.is_empty());
-        let mut attrs = VertexAttributes {
-            normals: Vec::with_capacity(total_vertices),
-            uvs: Vec::with_capacity(total_vertices),
-            tangents: Vec::with_capacity(total_vertices),
-            uvs1: Vec::with_capacity(if any_uv1 { total_vertices } else { 0 }),
-            colors: Vec::with_capacity(if any_color { total_vertices } else { 0 }),
-        };
-        let mut world_pos = Vec::with_capacity(total_vertices);
-        let mut records = Vec::with_capacity(total_tris);
-        let mut tris = Vec::with_capacity(total_tris);
-        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let attrs = vertex_attributes(placements);
+        let src = Triangles::new(placements);
+        let total_tris = *src.first.last().unwrap_or(&0) as usize;
 
-        for pl in placements {
-            let m = &pl.mesh;
-            let base = world_pos.len() as u32;
-            let xf = pl.transform;
-            let normal_xf = Mat3::from_mat4(xf).inverse().transpose();
-            let flip = xf.determinant() < 0.0;
-            for (i, &p) in m.positions.iter().enumerate() {
-                world_pos.push(xf.transform_point3(p));
-                let n = m.normals.get(i).copied().unwrap_or(Vec3::ZERO);
-                attrs.normals.push((normal_xf * n).normalize_or_zero());
-                attrs.uvs.push(m.uvs.get(i).copied().unwrap_or(Vec2::ZERO));
-                let t = m.tangents.get(i).copied().unwrap_or(Vec4::ZERO);
-                let tw = xf.transform_vector3(t.truncate()).normalize_or_zero();
-                attrs.tangents.push(tw.extend(if flip { -t.w } else { t.w }));
-                if any_uv1 {
-                    attrs.uvs1.push(m.uvs1.get(i).copied().unwrap_or(Vec2::ZERO));
-                }
-                if any_color {
-                    attrs.colors.push(m.colors.get(i).copied().unwrap_or(Vec4::ONE));
-                }
-            }
-            for tri in m.indices.chunks_exact(3) {
-                let (a, mut b, mut c) = (tri[0] + base, tri[1] + base, tri[2] + base);
-                // A mirroring transform reverses the winding (glTF 2.0 §3.7.4); swap to keep
-                // counter-clockwise = front in this space.
-                if flip {
-                    std::mem::swap(&mut b, &mut c);
-                }
-                let (p0, p1, p2) =
-                    (world_pos[a as usize], world_pos[b as usize], world_pos[c as usize]);
+        // The kept triangles' vertices in this space (by item number k: the order kept),
+        // their triangle numbers, and their bounds. The capacity is only touched as far as
+        // it is used.
+        let mut positions: Vec<[Vec3; 3]> = Vec::with_capacity(total_tris);
+        let mut valid: Vec<u32> = Vec::with_capacity(total_tris);
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for (p, pl) in placements.iter().enumerate() {
+            for t in 0..pl.mesh.triangle_count() {
+                let ([p0, p1, p2], _, _) = src.get_in(p, t);
                 let area2 = (p1 - p0).cross(p2 - p0).length();
                 if !(area2 > 0.0) || !area2.is_finite() {
                     continue;
@@ -134,14 +186,15 @@ impl PrimBvh {
                     lo = lo.min(p);
                     hi = hi.max(p);
                 }
-                records.push(TriangleRecord { v: [a, b, c], material: m.material });
-                tris.push(Triangle { v0: p0.into(), v1: p1.into(), v2: p2.into() });
+                positions.push([p0, p1, p2]);
+                valid.push(src.first[p] + t as u32);
             }
         }
+        let n_tris = valid.len();
 
         // Shapes: bounded ones go into the BVH after the triangles, planes stay outside.
         // Their own build (height-field quadtrees) counts as BVH build time.
-        let shape_start = std::time::Instant::now();
+        let shape_start = Instant::now();
         let mut shapes = Vec::new();
         let mut bounded: Vec<(u32, Aabb)> = Vec::new();
         let mut plane_shapes = Vec::new();
@@ -163,60 +216,100 @@ impl PrimBvh {
             shapes.push(shape);
             shape_material.push(inst.material);
         }
-        let triangle_count = tris.len();
-        let shape_record =
-            |i: u32| TriangleRecord { v: [SHAPE_TAG, i, 0], material: shape_material[i as usize] };
-
         *build_time += shape_start.elapsed();
+
+        // The BVH over items k: the kept triangles, then the bounded shapes (their vertex
+        // entries NaN). Its `primitive_indices` are item numbers in leaf order.
+        positions.extend(bounded.iter().map(|_| [Vec3::NAN; 3]));
+        let n = positions.len();
+        assert!(n + plane_shapes.len() < (1 << 31), "too many primitives for one BVH");
         let params = BvhBuildParams::medium_build();
-        let (bvh, mut positions, mut records_bvh) = if tris.is_empty() && bounded.is_empty() {
-            (None, Vec::new(), Vec::new())
-        } else if bounded.is_empty() {
-            let bvh = build_cwbvh_from_tris(&tris, params, build_time);
-            let positions: Vec<[Vec3; 3]> = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| {
-                    let t = &tris[i as usize];
-                    [t.v0.into(), t.v1.into(), t.v2.into()]
-                })
-                .collect();
-            let recs = bvh.primitive_indices.iter().map(|&i| records[i as usize]).collect();
-            (Some(bvh), positions, recs)
-        } else {
-            let mut aabbs: Vec<Aabb> = tris.iter().map(|t| t.aabb()).collect();
-            aabbs.extend(bounded.iter().map(|&(_, b)| b));
-            let bvh = build_cwbvh(&aabbs, params, build_time);
-            let n = tris.len();
-            let mut positions = Vec::with_capacity(bvh.primitive_indices.len());
-            let mut recs = Vec::with_capacity(bvh.primitive_indices.len());
-            for &i in &bvh.primitive_indices {
-                let i = i as usize;
-                if i < n {
-                    let t = &tris[i];
-                    positions.push([t.v0.into(), t.v1.into(), t.v2.into()]);
-                    recs.push(records[i]);
-                } else {
-                    positions.push([Vec3::NAN; 3]);
-                    recs.push(shape_record(bounded[i - n].0));
+        let mut bvh = if n == 0 {
+            None
+        } else if chunking.splits(n) {
+            let start = Instant::now();
+            let positions = &positions;
+            let item_box = |k: u32| match (k as usize).checked_sub(n_tris) {
+                Some(j) => bounded[j].1,
+                None => {
+                    let [p0, p1, p2] = positions[k as usize];
+                    Triangle { v0: p0.into(), v1: p1.into(), v2: p2.into() }.aabb()
                 }
-            }
-            (Some(bvh), positions, recs)
+            };
+            let bvh = build_in_pieces(n, (lo, hi), item_box, params, chunking);
+            *build_time += start.elapsed();
+            Some(bvh)
+        } else {
+            let tris: Vec<Triangle> = positions[..n_tris]
+                .iter()
+                .map(|&[p0, p1, p2]| Triangle { v0: p0.into(), v1: p1.into(), v2: p2.into() })
+                .collect();
+            Some(if bounded.is_empty() {
+                build_cwbvh_from_tris(&tris, params, build_time)
+            } else {
+                let mut aabbs: Vec<Aabb> = tris.iter().map(|t| t.aabb()).collect();
+                drop(tris);
+                aabbs.extend(bounded.iter().map(|&(_, b)| b));
+                build_cwbvh(&aabbs, params, build_time)
+            })
         };
+
+        // Into the BVH's order: the vertices are permuted in place; the order list becomes
+        // the material list in place; then the planes.
+        let mut order =
+            bvh.as_mut().map(|b| std::mem::take(&mut b.primitive_indices)).unwrap_or_default();
+        assert_eq!(order.len(), n, "every primitive is in one BVH leaf");
+        permute_in_place(&mut positions, &mut order);
+        let total = n + plane_shapes.len();
+        let with_verts = !attrs.is_empty();
+        let with_shapes = !shapes.is_empty();
+        let mut verts = Vec::with_capacity(if with_verts { total } else { 0 });
+        let mut shape_of = Vec::with_capacity(if with_shapes { total } else { 0 });
+        for slot in order.iter_mut() {
+            let k = *slot as usize;
+            let (v, m, s) = match k.checked_sub(n_tris) {
+                Some(j) => {
+                    let s = bounded[j].0;
+                    ([0; 3], shape_material[s as usize], s)
+                }
+                None => {
+                    let (_, v, m) = src.get(valid[k]);
+                    (v, m, NOT_A_SHAPE)
+                }
+            };
+            if with_verts {
+                verts.push(v);
+            }
+            if with_shapes {
+                shape_of.push(s);
+            }
+            *slot = m;
+        }
+        drop(valid);
+        let mut materials = order;
         let mut planes = Vec::with_capacity(plane_shapes.len());
         for idx in plane_shapes {
-            planes.push((records_bvh.len() as u32, idx));
+            planes.push((positions.len() as u32, idx));
             positions.push([Vec3::NAN; 3]);
-            records_bvh.push(shape_record(idx));
+            materials.push(shape_material[idx as usize]);
+            if with_verts {
+                verts.push([0; 3]);
+            }
+            if with_shapes {
+                shape_of.push(idx);
+            }
         }
+        positions.shrink_to_fit();
         Self {
             bvh,
             positions,
-            records: records_bvh,
+            materials,
+            verts,
+            shape_of,
             mixed: !bounded.is_empty(),
             shapes,
             planes,
-            triangle_count,
+            triangle_count: n_tris,
             attrs,
             bounds: (lo, hi),
         }
@@ -239,7 +332,9 @@ impl PrimBvh {
             .sum();
         let a = &self.attrs;
         self.positions.len() * size_of::<[Vec3; 3]>()
-            + self.records.len() * size_of::<TriangleRecord>()
+            + self.materials.len() * size_of::<u32>()
+            + self.verts.len() * size_of::<[u32; 3]>()
+            + self.shape_of.len() * size_of::<u32>()
             + a.normals.len() * size_of::<Vec3>()
             + a.uvs.len() * size_of::<Vec2>()
             + a.tangents.len() * size_of::<Vec4>()
@@ -256,10 +351,33 @@ impl PrimBvh {
         self.positions[i as usize]
     }
 
+    /// Number of primitives (BVH leaves and planes); primitive indices are below this.
+    #[inline]
+    pub fn prim_count(&self) -> usize {
+        self.materials.len()
+    }
+
+    /// Material of primitive `i`.
+    #[inline]
+    pub fn material(&self, i: u32) -> u32 {
+        self.materials[i as usize]
+    }
+
+    /// The material of every primitive, with repeats.
+    pub fn materials(&self) -> &[u32] {
+        &self.materials
+    }
+
+    /// The shape primitive `i` is, if it is one.
+    #[inline]
+    pub fn shape_index(&self, i: u32) -> Option<u32> {
+        self.shape_of.get(i as usize).copied().filter(|&s| s != NOT_A_SHAPE)
+    }
+
     /// True when primitive `i` is an analytic shape.
     #[inline]
     pub fn is_shape(&self, i: u32) -> bool {
-        self.records[i as usize].v[0] == SHAPE_TAG
+        self.shape_index(i).is_some()
     }
 
     /// Closest hit with `0 < t < bray.tmax` (`ray`, `sheared` and `bray` are three forms of
@@ -338,9 +456,9 @@ impl PrimBvh {
         id: usize,
     ) -> Option<(f32, [f32; 3])> {
         if self.mixed {
-            let rec = &self.records[id];
-            if rec.v[0] == SHAPE_TAG {
-                return self.shapes[rec.v[1] as usize]
+            let s = self.shape_of[id];
+            if s != NOT_A_SHAPE {
+                return self.shapes[s as usize]
                     .intersect(o, d, t_max)
                     .map(|h| (h.t, h.local.to_array()));
             }
@@ -353,8 +471,7 @@ impl PrimBvh {
     /// live only in the world-space set).
     #[inline]
     pub fn shape_surface(&self, prim: u32, local: Vec3) -> SurfaceGeometry {
-        let rec = self.records[prim as usize];
-        let shape = &self.shapes[rec.v[1] as usize];
+        let shape = &self.shapes[self.shape_of[prim as usize] as usize];
         let s = shape.surface(local);
         let dpdu = if s.dpdu.is_finite() && s.dpdu.length_squared() > 0.0 {
             s.dpdu
@@ -373,7 +490,7 @@ impl PrimBvh {
             color: Vec4::ONE,
             dpdu,
             area: shape.area(),
-            material: rec.material,
+            material: self.materials[prim as usize],
         }
     }
 
@@ -385,7 +502,6 @@ impl PrimBvh {
     /// the transform's rounding bound (PBR 4e §6.8.3) to the interpolation's.
     #[inline]
     pub fn surface_at(&self, tri: u32, b: [f32; 3], to_world: Option<&ToWorld>) -> SurfaceGeometry {
-        let rec = self.records[tri as usize];
         let local = self.positions[tri as usize];
         let (p0, p1, p2, xf_error) = match to_world {
             None => (local[0], local[1], local[2], Vec3::ZERO),
@@ -402,13 +518,16 @@ impl PrimBvh {
         let cross = (p1 - p0).cross(p2 - p0);
         let area = 0.5 * cross.length();
         // An instance with a mirroring transform reverses its winding; `cross` already has
-        // the world winding's orientation only up to that sign (the local records keep
+        // the world winding's orientation only up to that sign (the local vertex order keeps
         // counter-clockwise = front in local space).
         let ng = cross.normalize_or(Vec3::Z);
         let ng = if to_world.is_some_and(|w| w.flip) { -ng } else { ng };
-        let [i0, i1, i2] = rec.v.map(|v| v as usize);
+        // Absent attributes read as their defaults (zero normal: the geometric one shades;
+        // zero UVs and tangent), through the same arithmetic as stored ones.
+        let [i0, i1, i2] = self.verts.get(tri as usize).map_or([0; 3], |v| v.map(|i| i as usize));
         let a = &self.attrs;
-        let n = a.normals[i0] * b[0] + a.normals[i1] * b[1] + a.normals[i2] * b[2];
+        let normal = |i: usize| a.normals.get(i).copied().unwrap_or(Vec3::ZERO);
+        let n = normal(i0) * b[0] + normal(i1) * b[1] + normal(i2) * b[2];
         let n = match to_world {
             Some(w) => w.normal * n,
             None => n,
@@ -417,7 +536,8 @@ impl PrimBvh {
         if !ns.is_finite() {
             ns = ng;
         }
-        let (uv0, uv1, uv2) = (a.uvs[i0], a.uvs[i1], a.uvs[i2]);
+        let uv_at = |i: usize| a.uvs.get(i).copied().unwrap_or(Vec2::ZERO);
+        let (uv0, uv1, uv2) = (uv_at(i0), uv_at(i1), uv_at(i2));
         let uv = uv0 * b[0] + uv1 * b[1] + uv2 * b[2];
         // PBR 4e §6.5.3: solve the 2×2 system relating UV and position differences.
         let (duv02, duv12) = (uv0 - uv2, uv1 - uv2);
@@ -432,7 +552,8 @@ impl PrimBvh {
         } else {
             crate::math::Frame::from_z(ng).x
         };
-        let tangent = a.tangents[i0] * b[0] + a.tangents[i1] * b[1] + a.tangents[i2] * b[2];
+        let tan = |i: usize| a.tangents.get(i).copied().unwrap_or(Vec4::ZERO);
+        let tangent = tan(i0) * b[0] + tan(i1) * b[1] + tan(i2) * b[2];
         let tangent = match to_world {
             Some(w) => {
                 let tw = Vec3::from(w.xf.transform_vector3a(tangent.truncate().into()));
@@ -461,8 +582,86 @@ impl PrimBvh {
             color,
             dpdu,
             area,
-            material: rec.material,
+            material: self.materials[tri as usize],
         }
+    }
+}
+
+/// The shading attributes of `placements`, transformed into the set's space, one entry per
+/// vertex of every placement (in order) for each attribute some mesh has.
+fn vertex_attributes(placements: &[Placement]) -> VertexAttributes {
+    let any = |f: fn(&MeshData) -> bool| placements.iter().any(|p| f(&p.mesh));
+    let has_normals = any(|m| !m.normals.is_empty());
+    let has_uvs = any(|m| !m.uvs.is_empty());
+    let has_tangents = any(|m| !m.tangents.is_empty());
+    let has_uv1 = any(|m| !m.uvs1.is_empty());
+    let has_colors = any(|m| !m.colors.is_empty());
+    if !(has_normals || has_uvs || has_tangents || has_uv1 || has_colors) {
+        return VertexAttributes::default();
+    }
+    let total: usize = placements.iter().map(|p| p.mesh.positions.len()).sum();
+    let cap = |has: bool| if has { total } else { 0 };
+    let mut a = VertexAttributes {
+        normals: Vec::with_capacity(cap(has_normals)),
+        uvs: Vec::with_capacity(cap(has_uvs)),
+        tangents: Vec::with_capacity(cap(has_tangents)),
+        uvs1: Vec::with_capacity(cap(has_uv1)),
+        colors: Vec::with_capacity(cap(has_colors)),
+    };
+    for pl in placements {
+        let m = &pl.mesh;
+        let xf = pl.transform;
+        let normal_xf = Mat3::from_mat4(xf).inverse().transpose();
+        let flip = xf.determinant() < 0.0;
+        for i in 0..m.positions.len() {
+            if has_normals {
+                let n = m.normals.get(i).copied().unwrap_or(Vec3::ZERO);
+                a.normals.push((normal_xf * n).normalize_or_zero());
+            }
+            if has_uvs {
+                a.uvs.push(m.uvs.get(i).copied().unwrap_or(Vec2::ZERO));
+            }
+            if has_tangents {
+                let t = m.tangents.get(i).copied().unwrap_or(Vec4::ZERO);
+                let tw = xf.transform_vector3(t.truncate()).normalize_or_zero();
+                a.tangents.push(tw.extend(if flip { -t.w } else { t.w }));
+            }
+            if has_uv1 {
+                a.uvs1.push(m.uvs1.get(i).copied().unwrap_or(Vec2::ZERO));
+            }
+            if has_colors {
+                a.colors.push(m.colors.get(i).copied().unwrap_or(Vec4::ONE));
+            }
+        }
+    }
+    a
+}
+
+/// Reorders `a` so that `a[i]` becomes the old `a[perm[i]]`, in place (following the
+/// permutation's cycles, each element moved once); `perm` is a permutation of `0..a.len()`
+/// with entries below 2³¹ and is left as it was.
+fn permute_in_place<T: Copy>(a: &mut [T], perm: &mut [u32]) {
+    const DONE: u32 = 1 << 31;
+    debug_assert_eq!(a.len(), perm.len());
+    for i in 0..a.len() {
+        if perm[i] & DONE != 0 {
+            continue;
+        }
+        let first = a[i];
+        let mut j = i;
+        loop {
+            let k = perm[j] as usize;
+            perm[j] |= DONE;
+            if k == i {
+                a[j] = first;
+                break;
+            }
+            a[j] = a[k];
+            j = k;
+        }
+    }
+    for p in perm.iter_mut() {
+        *p &= !DONE;
     }
 }
 
@@ -475,10 +674,37 @@ pub(crate) fn aabb_of(bounds: (Vec3, Vec3)) -> Aabb {
 pub(crate) fn build_prototype(
     mesh: &Arc<crate::scene::MeshData>,
     build_time: &mut Duration,
+    chunking: Chunking,
 ) -> PrimBvh {
     PrimBvh::build(
         &[Placement { mesh: Arc::clone(mesh), transform: glam::Mat4::IDENTITY }],
         &[],
         build_time,
+        chunking,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::permute_in_place;
+
+    #[test]
+    fn permutes_in_place() {
+        let mut state = 12345u64;
+        for n in [0usize, 1, 2, 7, 1000] {
+            let mut perm: Vec<u32> = (0..n as u32).collect();
+            for i in (1..n).rev() {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                perm.swap(i, (state >> 33) as usize % (i + 1));
+            }
+            let src: Vec<u64> = (0..n as u64).map(|i| i * 10 + 3).collect();
+            let mut a = src.clone();
+            let before = perm.clone();
+            permute_in_place(&mut a, &mut perm);
+            assert_eq!(perm, before, "the permutation is left as it was");
+            for i in 0..n {
+                assert_eq!(a[i], src[perm[i] as usize], "a[{i}]");
+            }
+        }
+    }
 }
