@@ -11,10 +11,12 @@
 //! (the approximation: the lost light is redistributed like the first bounce, and the
 //! scale depends on `wo` only, so reciprocity holds only to first order).
 //!
-//! The table is computed once, on first use, from the uncompensated lobe: 12 μ × 12 √α ×
-//! 13 ln η grid points (η from 1/3 to 3, so both sides of glass, water and diamond-like
-//! media), each an average of 16 × 16 stratified microfacet normals × 2 stratified lobe
-//! choices (~1 M lobe evaluations, split over the rayon pool). The estimate is within
+//! The table is computed once, at Build when a material needs it
+//! ([`super::prepare_albedo_tables`]; else on first use), from the uncompensated lobe:
+//! 12 μ × 12 √α × 13 ln η grid points (η from 1/3 to 3, so both sides of glass, water and
+//! diamond-like media), each an average of 16 × 16 stratified microfacet normals × 2
+//! stratified lobe choices (~1 M lobe evaluations, split over the rayon pool unless it is
+//! first used inside a rayon worker, where it runs on that thread). The estimate is within
 //! ~5e-3 of the integral away from the critical angle; trilinear lookup adds ~1e-2 where
 //! E bends fastest (inside, near total internal reflection). Measured by the furnace tests
 //! in `tests/glass.rs`.
@@ -44,7 +46,7 @@ pub struct DielectricAlbedo {
     e: Vec<f32>,
 }
 
-/// The table, computed on first use.
+/// The table, computed at Build ([`super::prepare_albedo_tables`]) or on first use.
 pub static DIELECTRIC_ALBEDO: LazyLock<DielectricAlbedo> = LazyLock::new(DielectricAlbedo::compute);
 
 fn mu_at(j: usize) -> f32 {
@@ -90,14 +92,22 @@ fn energy(alpha: f32, eta: f32, mu: f32) -> f32 {
 
 impl DielectricAlbedo {
     fn compute() -> Self {
-        let e = (0..N_ETA * N_R * N_MU)
-            .into_par_iter()
-            .map(|idx| {
-                let (k, rest) = (idx / (N_R * N_MU), idx % (N_R * N_MU));
-                let (i, j) = (rest / N_MU, rest % N_MU);
-                energy(alpha_at(i), eta_at(k), mu_at(j))
-            })
-            .collect();
+        let cell = |idx: usize| {
+            let (k, rest) = (idx / (N_R * N_MU), idx % (N_R * N_MU));
+            let (i, j) = (rest / N_MU, rest % N_MU);
+            energy(alpha_at(i), eta_at(k), mu_at(j))
+        };
+        let cells = 0..N_ETA * N_R * N_MU;
+        // Built at Build by `prepare_albedo_tables`. A first use inside a rayon worker (a
+        // caller that skipped that) computes on this thread alone: a parallel loop here
+        // would let the worker, while it waits for its stolen halves, steal an outer job
+        // that touches this same `LazyLock`, and deadlock (rayon#592, #1251). The result is
+        // the same either way (each cell is computed independently).
+        let e = if rayon::current_thread_index().is_some() {
+            cells.map(cell).collect()
+        } else {
+            cells.into_par_iter().map(cell).collect()
+        };
         Self { e }
     }
 
@@ -129,6 +139,38 @@ impl DielectricAlbedo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Computed inside a rayon worker (on that thread alone) the table equals the one
+    /// computed over the pool, and 256 jobs of an 8-thread pool that all wait for it
+    /// through one `OnceLock` finish (with the nested parallel loop this hung about one run
+    /// in three). A hang fails the test after two minutes instead of hanging it.
+    #[test]
+    fn table_inside_a_rayon_worker_is_the_same_and_does_not_hang() {
+        let outside = DielectricAlbedo::compute();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(8).build().unwrap();
+            let inside = pool.install(|| {
+                let once = std::sync::OnceLock::new();
+                let tables: Vec<Vec<f32>> = (0..256)
+                    .into_par_iter()
+                    .map(|i| {
+                        // Jobs of uneven length, so idle workers steal inner halves.
+                        let t0 = std::time::Instant::now();
+                        while t0.elapsed().as_micros() < (i % 5) as u128 * 300 {}
+                        once.get_or_init(DielectricAlbedo::compute).e.clone()
+                    })
+                    .collect();
+                assert!(tables.windows(2).all(|w| w[0] == w[1]));
+                tables[0].clone()
+            });
+            let _ = tx.send(inside);
+        });
+        let inside = rx
+            .recv_timeout(std::time::Duration::from_secs(120))
+            .expect("the table built inside rayon workers within two minutes");
+        assert_eq!(inside, outside.e);
+    }
 
     #[test]
     fn smooth_and_index_matched_interfaces_keep_everything() {

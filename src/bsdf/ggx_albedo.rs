@@ -38,7 +38,8 @@ pub struct GgxAlbedo {
     e_avg: [f32; N],
 }
 
-/// The table, computed on first use.
+/// The table, computed at Build ([`super::prepare_albedo_tables`]) or on first use (serial,
+/// so a first use inside a rayon worker is safe too).
 pub static GGX_ALBEDO: LazyLock<GgxAlbedo> = LazyLock::new(GgxAlbedo::compute);
 
 fn mu_at(j: usize) -> f32 {

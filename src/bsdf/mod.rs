@@ -27,6 +27,23 @@ pub use fresnel::{f0_from_ior, fresnel_dielectric, fresnel_schlick, fresnel_schl
 pub use metal_rough::MetalRoughBsdf;
 pub use microfacet::{MAX_ALPHA, MIN_ALPHA, TrowbridgeReitz};
 
+/// Builds the tabulated albedos that BSDFs read on first use: the GGX albedo of the
+/// Kulla–Conty metal compensation and of thin rough glass ([`ggx_albedo`], ~10 ms), and the
+/// rough-dielectric energy of solid rough glass ([`dielectric_albedo`], ~1 M lobe
+/// evaluations over the rayon pool). The Build stage calls this (through
+/// [`crate::material::MaterialTable::new`]) for the tables its materials need, so their
+/// first use is never inside a render worker: a `LazyLock` whose initialiser runs a
+/// parallel loop inside a rayon worker can deadlock the pool (rayon#592, #1251; the worker
+/// may steal an outer job that touches the same lock while it waits).
+pub fn prepare_albedo_tables(ggx: bool, dielectric: bool) {
+    if ggx {
+        std::sync::LazyLock::force(&ggx_albedo::GGX_ALBEDO);
+    }
+    if dielectric {
+        std::sync::LazyLock::force(&dielectric_albedo::DIELECTRIC_ALBEDO);
+    }
+}
+
 /// Result of sampling a BSDF.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BsdfSample {

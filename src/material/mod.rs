@@ -112,6 +112,13 @@ impl MaterialTable {
             })
             .collect::<Vec<_>>();
         let any_see_through = prepared.iter().any(|p| p.see_through);
+        // The albedo tables these materials' BSDFs read, built now (at Build, outside the
+        // render pool) rather than on first use in a render worker.
+        let (ggx, dielectric) = materials
+            .iter()
+            .map(albedo_tables_needed)
+            .fold((false, false), |(g, d), (g1, d1)| (g || g1, d || d1));
+        crate::bsdf::prepare_albedo_tables(ggx, dielectric);
         Self { materials, textures, emissive_units: units, prepared, any_see_through }
     }
 
@@ -379,6 +386,16 @@ impl MaterialTable {
         };
         SurfaceResponse::Scatter(ShadingPoint { bsdf, frame, emission })
     }
+}
+
+/// Which albedo tables shading `m` may read: (GGX albedo, rough-dielectric energy). The
+/// GGX table backs the Kulla–Conty term of any metallic lobe (plain or under partial
+/// transmission) and thin rough glass; the dielectric table solid rough glass. Factors are
+/// upper bounds of their textured values, so a zero factor rules a table out.
+fn albedo_tables_needed(m: &Material) -> (bool, bool) {
+    let rough_glass = m.transmission > 0.0 && m.roughness > 0.0;
+    let thin = m.volume.is_none_or(|v| !(v.thickness > 0.0));
+    (m.metallic > 0.0 || (rough_glass && thin), rough_glass && !thin)
 }
 
 /// glTF 2.0 §3.9.5 (doubleSided): a single-sided glTF surface is not there seen from
