@@ -146,8 +146,12 @@ fn estimate(s: &Setup, o: Vec3, d: Vec3, equiangular: bool, n: u32) -> [(f64, f6
         media: &s.media,
     };
     // max_depth 2: the camera ray's scattering vertex sees the light; no higher orders.
-    let settings =
-        PathSettings { max_depth: 2, max_volume_events: u32::MAX, equiangular, lamp_guiding: false };
+    let settings = PathSettings {
+        max_depth: 2,
+        max_volume_events: u32::MAX,
+        equiangular,
+        lamp_guiding: false,
+    };
     let Light::Point { intensity, .. } = s.lights.lights()[0] else { panic!("point light") };
     let mut stats = PathStats::default();
     let mut per: [Vec<f64>; 4] = Default::default();

@@ -425,7 +425,9 @@ fn bvh_power_and_uniform_renders_agree() {
 /// noisy at equal samples (the double-scattering halo is what it is for).
 #[test]
 fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
-    use brume::scene::{BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc, SpectrumDesc};
+    use brume::scene::{
+        BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc, SpectrumDesc,
+    };
     let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
     s.lights.push(point(30.0, Vec3::new(0.0, 1.5, 0.0), [1.0, 0.9, 0.7]));
     s.media.push(MediumDesc {
@@ -448,13 +450,16 @@ fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
         let settings = RenderSettings {
             width: 24,
             height: 16,
-            spp: 96,
+            // The phase-sampled render is the noisy one (that is the point): more samples
+            // so the mean comparison stays within 2 %.
+            spp: if guiding { 256 } else { 1024 },
             max_depth: 4,
             seed,
             lamp_guiding: guiding,
             ..Default::default()
         };
-        let camera = Camera::look_at(Vec3::new(0.0, 1.5, 5.0), Vec3::new(0.0, 1.2, 0.0), Vec3::Y, 0.9);
+        let camera =
+            Camera::look_at(Vec3::new(0.0, 1.5, 5.0), Vec3::new(0.0, 1.2, 0.0), Vec3::Y, 0.9);
         let mut r = Renderer::new(settings);
         r.world_mut().insert_resource(CameraOverride(camera));
         r.set_scene(s.clone());
@@ -468,7 +473,8 @@ fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
     assert_same_mean("guided vs phase sampling", &g1, &n1);
     // Two-seed noise of each strategy (E|A − B|² = 2 Var).
     let noise = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>();
-    let (vg, vn) = (noise(&g1, &g2), noise(&n1, &n2));
+    // At 4× the samples the phase-sampled render's variance is divided by 4: scale back.
+    let (vg, vn) = (noise(&g1, &g2), 4.0 * noise(&n1, &n2));
     eprintln!("two-seed squared differences: guided {vg:.3e}, phase only {vn:.3e}");
     assert!(vg < vn, "steering should lower the noise: {vg:.3e} vs {vn:.3e}");
 }

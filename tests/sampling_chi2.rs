@@ -276,8 +276,11 @@ fn distribution2d_chi2() {
 fn uniform_angle_about_an_axis_chi2() {
     use brume::sampling::{sample_uniform_angle, uniform_angle_pdf};
     let axis = glam::Vec3::new(0.2, 0.9, -0.3).normalize();
-    chi2_sphere("uniform_angle", 400_000, |u, _| Some(sample_uniform_angle(axis, u)), |w| {
-        uniform_angle_pdf(axis, w)
-    })
+    chi2_sphere(
+        "uniform_angle",
+        400_000,
+        |u, _| Some(sample_uniform_angle(axis, u)),
+        |w| uniform_angle_pdf(axis, w),
+    )
     .assert_ok();
 }

@@ -83,10 +83,18 @@ pub struct PathStats {
 /// How the current vertex scatters, for next-event estimation.
 #[derive(Clone, Copy)]
 enum Scatter<'a> {
-    Surface { bsdf: &'a Bsdf, frame: &'a Frame, ng: Vec3, p_error: Vec3 },
+    Surface {
+        bsdf: &'a Bsdf,
+        frame: &'a Frame,
+        ng: Vec3,
+        p_error: Vec3,
+    },
     /// `guide`: the unit direction towards the lamp that a share of the scattering
     /// directions is steered to (see [`LAMP_GUIDE_SHARE`]).
-    Volume { phase: PhaseFunction, guide: Option<Vec3> },
+    Volume {
+        phase: PhaseFunction,
+        guide: Option<Vec3>,
+    },
 }
 
 impl Scatter<'_> {
@@ -115,9 +123,7 @@ impl Scatter<'_> {
 fn volume_direction_pdf(phase: PhaseFunction, guide: Option<Vec3>, wo: Vec3, wi: Vec3) -> f32 {
     let p = phase.pdf(wo, wi);
     match guide {
-        Some(axis) => {
-            (1.0 - LAMP_GUIDE_SHARE) * p + LAMP_GUIDE_SHARE * uniform_angle_pdf(axis, wi)
-        }
+        Some(axis) => (1.0 - LAMP_GUIDE_SHARE) * p + LAMP_GUIDE_SHARE * uniform_angle_pdf(axis, wi),
         None => p,
     }
 }

@@ -54,7 +54,11 @@ mod tests {
         let mut sum = 0.0f64;
         for i in 0..n {
             let theta = (i as f64 + 0.5) / n as f64 * std::f64::consts::PI;
-            let w = Frame::from_z(axis).from_local(Vec3::new(theta.sin() as f32, 0.0, theta.cos() as f32));
+            let w = Frame::from_z(axis).from_local(Vec3::new(
+                theta.sin() as f32,
+                0.0,
+                theta.cos() as f32,
+            ));
             sum += uniform_angle_pdf(axis, w) as f64
                 * std::f64::consts::TAU
                 * theta.sin()
