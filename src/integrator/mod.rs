@@ -1,6 +1,7 @@
 //! Light transport: the spectral path tracer (surfaces and media) and the progressive
 //! passes that drive it.
 
+mod direct;
 mod pass;
 mod path;
 
