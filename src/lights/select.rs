@@ -245,6 +245,9 @@ pub(super) struct BvhSelector {
 impl BvhSelector {
     #[inline]
     fn infinite_share(&self, ctx: &LightContext) -> (f32, f32) {
+        if self.infinite.is_empty() {
+            return (0.0, 0.0);
+        }
         let sum: f32 = self.infinite.iter().map(|e| e.importance(ctx)).sum();
         // `root_importance` is halved (overflow guard at a light's own position).
         let tree = 2.0 * self.tree.root_importance(|b| ctx.importance(b));
