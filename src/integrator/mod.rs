@@ -4,6 +4,7 @@
 mod direct;
 mod pass;
 mod path;
+mod volume;
 
 pub use pass::render_pass;
 pub use path::{LAMP_GUIDE_SHARE, PathSettings, PathStats, RR_START_DEPTH, SceneView, li};

@@ -18,18 +18,14 @@
 //! The seed paper's budget `max_volume_events` (N) bounds the volume scattering events
 //! between two surface events: N = 0 renders attenuation only, N = 1 single scattering.
 
-use glam::Vec3;
-
-use super::direct::{
-    EquiangularMis, Scatter, equiangular_direct, same_side_consistent, sample_direct,
-    volume_direction_pdf,
-};
+use super::direct::{Scatter, equiangular_direct, same_side_consistent, sample_direct};
+use super::volume::{SegmentView, scatter_in_medium};
 use crate::accel::SceneGeometry;
 use crate::geometry::{Ray, spawn_ray};
 use crate::lights::{LightContext, LightSet};
 use crate::material::{MaterialTable, SurfaceResponse};
 use crate::media::{MediaSet, PathMedia, RaySegment};
-use crate::sampling::{Pcg32, Sampler, sample_uniform_angle};
+use crate::sampling::{Pcg32, Sampler};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
 /// Path depth from which Russian roulette may end paths.
@@ -96,6 +92,32 @@ pub(super) struct Tracer<'a, 's> {
     pub sampler: &'a mut Sampler,
     /// Ray and walk counters.
     pub stats: &'a mut PathStats,
+    /// Depth and volume budgets, estimator switches.
+    pub settings: &'a PathSettings,
+}
+
+/// What a path carries from vertex to vertex (the locals of PBR 4e §14.2.3's `Li`).
+pub(super) struct PathState {
+    /// Radiance gathered so far.
+    pub l: SampledSpectrum,
+    /// Throughput.
+    pub beta: SampledSpectrum,
+    /// Rescaled path pdf as sampled (unidirectional), per wavelength.
+    pub r_u: SampledSpectrum,
+    /// Rescaled path pdf had the last vertex come from light sampling.
+    pub r_l: SampledSpectrum,
+    /// The last scattering was a delta lobe (or the camera): emitters hit next get full
+    /// weight.
+    pub specular: bool,
+    /// Where the previous vertex chose its light (MIS of emitters found by scattering).
+    pub prev_ctx: LightContext,
+    /// Product of η'² over refractions so far: Russian roulette looks at the radiance the
+    /// path carries, not at the 1/η'² scaling inside glass (PBR 4e §14.1.2).
+    pub eta_scale: f32,
+    /// Path depth (Mitsuba convention: surface and volume vertices).
+    pub depth: u32,
+    /// Volume scattering events since the last surface event.
+    pub volume_events: u32,
 }
 
 /// Radiance arriving along `ray` (unit direction) at the wavelengths `lambda`.
@@ -107,19 +129,19 @@ pub fn li<const MEDIA: bool>(
     settings: &PathSettings,
     stats: &mut PathStats,
 ) -> SampledSpectrum {
-    let mut l = SampledSpectrum::ZERO;
-    let mut beta = SampledSpectrum::ONE;
-    let mut r_u = SampledSpectrum::ONE;
-    let mut r_l = SampledSpectrum::ONE;
-    // The camera ray is treated like a specular bounce: emitters it sees get full weight.
-    let mut specular = true;
-    // Where the previous vertex chose its light (MIS of emitters found by scattering).
-    let mut prev_ctx = LightContext::medium(ray.o);
-    // Product of η'² over refractions so far: Russian roulette looks at the radiance the
-    // path carries, not at the 1/η'² scaling inside glass (PBR 4e §14.1.2).
-    let mut eta_scale = 1.0f32;
-    let mut depth = 0u32;
-    let mut volume_events = 0u32;
+    let mut st = PathState {
+        l: SampledSpectrum::ZERO,
+        beta: SampledSpectrum::ONE,
+        r_u: SampledSpectrum::ONE,
+        r_l: SampledSpectrum::ONE,
+        // The camera ray is treated like a specular bounce: emitters it sees get full
+        // weight.
+        specular: true,
+        prev_ctx: LightContext::medium(ray.o),
+        eta_scale: 1.0,
+        depth: 0,
+        volume_events: 0,
+    };
     let mut pass_through = 0u32;
     let max_depth = settings.max_depth.max(1);
     let media =
@@ -130,34 +152,35 @@ pub fn li<const MEDIA: bool>(
     } else {
         Pcg32::new(0, 0)
     };
+    let mut t = Tracer { scene, media: media.as_ref(), lambda, sampler, stats, settings };
 
     loop {
-        stats.rays += 1;
+        t.stats.rays += 1;
         let hit = scene.geometry.intersect(&ray);
 
         if MEDIA {
             if let Some(pm) = media.as_ref() {
                 let t_hit = hit.map_or(f32::INFINITY, |h| h.t);
-                let mut scattered = false;
+                let mut next_ray = None;
                 let mut terminated = false;
                 let wo = -ray.d;
                 let (seg_o, seg_d) = (ray.o, ray.d);
-                let r_u_pre = r_u;
+                let r_u_pre = st.r_u;
                 // Equiangular sampling runs where a scattering vertex on this segment would
-                // be allowed (depth and volume budget) and the media have closed forms.
+                // be allowed (st.depth and volume budget) and the media have closed forms.
                 let eq_seg = if settings.equiangular
                     && scene.lights.has_positional()
-                    && depth + 1 < max_depth
-                    && volume_events < settings.max_volume_events
+                    && st.depth + 1 < max_depth
+                    && st.volume_events < settings.max_volume_events
                 {
                     RaySegment::new(pm, seg_o, seg_d, t_hit)
                 } else {
                     None
                 };
                 if let Some(seg) = &eq_seg {
-                    let t = &mut Tracer { scene, media: Some(pm), lambda, sampler, stats };
-                    l += equiangular_direct(t, pm, seg, beta, r_u, &mut rng);
+                    st.l += equiangular_direct(&mut t, pm, seg, st.beta, st.r_u, &mut rng);
                 }
+                let seg = SegmentView { eq_seg: eq_seg.as_ref(), o: seg_o, d: seg_d, r_u_pre, wo };
                 let end = pm.sample_t_maj(
                     ray.o,
                     ray.d,
@@ -174,80 +197,11 @@ pub fn li<const MEDIA: bool>(
                         }
                         if u < p_absorb + p_scatter {
                             // Real scattering: a new path vertex.
-                            depth += 1;
-                            volume_events += 1;
-                            if depth >= max_depth || volume_events > settings.max_volume_events {
-                                terminated = true;
-                                return false;
-                            }
-                            // Pick the scattering medium by its hero-σ_s share; the
-                            // event's pdf is T_maj·σ_s,k at the hero wavelength.
-                            let (phase, sigma_s) = mp.choose_scatterer(rng.next_f32());
-                            let pdf = t_maj[0] * sigma_s[0];
-                            if !(pdf > 0.0) {
-                                terminated = true;
-                                return false;
-                            }
-                            beta *= t_maj * sigma_s / pdf;
-                            r_u *= t_maj * sigma_s / pdf;
-                            if !beta.is_black() && !r_u.is_black() {
-                                let eq = eq_seg.as_ref().map(|seg| EquiangularMis {
-                                    seg,
-                                    r_u_pre,
-                                    t: (p - seg_o).dot(seg_d),
-                                    sigma_s,
-                                });
-                                let ctx = LightContext::medium(p);
-                                let guide = if settings.lamp_guiding {
-                                    scene.lights.nearest_lamp(p).and_then(|q| {
-                                        let axis = (q - p).normalize_or_zero();
-                                        (axis != Vec3::ZERO).then_some(axis)
-                                    })
-                                } else {
-                                    None
-                                };
-                                l += beta
-                                    * sample_direct::<MEDIA>(
-                                        &mut Tracer {
-                                            scene,
-                                            media: Some(pm),
-                                            lambda,
-                                            sampler,
-                                            stats,
-                                        },
-                                        rng,
-                                        &ctx,
-                                        wo,
-                                        Scatter::Volume { phase, guide },
-                                        r_u,
-                                        eq,
-                                    );
-                                let u_dir = sampler.next_2d();
-                                let u_guide = sampler.next_1d();
-                                let wi = match guide {
-                                    Some(axis) if u_guide < LAMP_GUIDE_SHARE => {
-                                        Some(sample_uniform_angle(axis, u_dir))
-                                    }
-                                    _ => phase.sample(wo, u_dir).map(|ps| ps.wi),
-                                };
-                                let (pv, pdf) = match wi {
-                                    Some(wi) => (
-                                        phase.eval(wo, wi),
-                                        volume_direction_pdf(phase, guide, wo, wi),
-                                    ),
-                                    None => (0.0, 0.0),
-                                };
-                                match wi {
-                                    Some(wi) if pdf > 0.0 && pdf.is_finite() && pv > 0.0 => {
-                                        beta *= pv / pdf;
-                                        r_l = r_u / pdf;
-                                        prev_ctx = ctx;
-                                        specular = false;
-                                        scattered = true;
-                                        ray = Ray::new(p, wi);
-                                    }
-                                    _ => terminated = true,
-                                }
+                            match scatter_in_medium::<MEDIA>(
+                                &mut t, &mut st, &seg, p, mp, t_maj, rng,
+                            ) {
+                                Some(r) => next_ray = Some(r),
+                                None => terminated = true,
                             }
                             return false;
                         }
@@ -255,49 +209,50 @@ pub fn li<const MEDIA: bool>(
                         let sigma_n = (sigma_maj - mp.sigma_a - mp.sigma_s).map(|v| v.max(0.0));
                         let pdf = t_maj[0] * sigma_n[0];
                         if pdf > 0.0 {
-                            beta *= t_maj * sigma_n / pdf;
-                            r_u *= t_maj * sigma_n / pdf;
-                            r_l *= t_maj * sigma_maj / pdf;
+                            st.beta *= t_maj * sigma_n / pdf;
+                            st.r_u *= t_maj * sigma_n / pdf;
+                            st.r_l *= t_maj * sigma_maj / pdf;
                         } else {
-                            beta = SampledSpectrum::ZERO;
+                            st.beta = SampledSpectrum::ZERO;
                         }
-                        !beta.is_black() && !r_u.is_black()
+                        !st.beta.is_black() && !st.r_u.is_black()
                     },
                 );
                 if end.capped {
-                    stats.capped_walks += 1;
+                    t.stats.capped_walks += 1;
                 }
-                if terminated || beta.is_black() || r_u.is_black() || !beta.is_finite() {
-                    return l;
+                if terminated || st.beta.is_black() || st.r_u.is_black() || !st.beta.is_finite() {
+                    return st.l;
                 }
-                if scattered {
+                if let Some(r) = next_ray {
+                    ray = r;
                     continue;
                 }
                 let norm = end.t_maj[0];
                 if !(norm > 0.0) {
-                    return l;
+                    return st.l;
                 }
-                beta *= end.t_maj / norm;
-                r_u *= end.t_maj / norm;
-                r_l *= end.t_maj / norm;
+                st.beta *= end.t_maj / norm;
+                st.r_u *= end.t_maj / norm;
+                st.r_l *= end.t_maj / norm;
             }
         }
 
         let Some(hit) = hit else {
             if scene.lights.has_environment() {
                 let le = scene.lights.environment_radiance(ray.d, lambda);
-                if specular {
-                    l += beta * le / r_u.average();
+                if st.specular {
+                    st.l += st.beta * le / st.r_u.average();
                 } else {
-                    let rl = r_l * scene.lights.environment_pdf(&prev_ctx, ray.d);
-                    l += beta * le / (r_u + rl).average();
+                    let rl = st.r_l * scene.lights.environment_pdf(&st.prev_ctx, ray.d);
+                    st.l += st.beta * le / (st.r_u + rl).average();
                 }
             }
             break;
         };
         let sg = scene.geometry.surface(&hit);
         let wo = -ray.d;
-        let sp = match scene.materials.shade(&sg, wo, lambda, sampler.next_1d()) {
+        let sp = match scene.materials.shade(&sg, wo, lambda, t.sampler.next_1d()) {
             SurfaceResponse::PassThrough => {
                 pass_through += 1;
                 if pass_through > MAX_PASS_THROUGH {
@@ -307,7 +262,7 @@ pub fn li<const MEDIA: bool>(
                 continue;
             }
             SurfaceResponse::Unlit(le) => {
-                l += beta * le / r_u.average();
+                st.l += st.beta * le / st.r_u.average();
                 break;
             }
             SurfaceResponse::Scatter(sp) => sp,
@@ -315,16 +270,16 @@ pub fn li<const MEDIA: bool>(
         pass_through = 0;
 
         if !sp.emission.is_black() {
-            if specular {
-                l += beta * sp.emission / r_u.average();
+            if st.specular {
+                st.l += st.beta * sp.emission / st.r_u.average();
             } else {
-                let rl = r_l * scene.lights.emitter_pdf(&hit, scene.geometry, &prev_ctx, &sg);
-                l += beta * sp.emission / (r_u + rl).average();
+                let rl = st.r_l * scene.lights.emitter_pdf(&hit, scene.geometry, &st.prev_ctx, &sg);
+                st.l += st.beta * sp.emission / (st.r_u + rl).average();
             }
         }
-        depth += 1;
-        volume_events = 0;
-        if depth >= max_depth {
+        st.depth += 1;
+        st.volume_events = 0;
+        if st.depth >= max_depth {
             break;
         }
 
@@ -333,22 +288,14 @@ pub fn li<const MEDIA: bool>(
         let ctx = LightContext::surface(sg.p, sg.ng, wo, sp.bsdf.transmits(), sp.bsdf.glossiness())
             .with_lobe(wo, sp.frame.z, sp.bsdf.glossy_lobe());
         if !sp.bsdf.is_delta() {
-            l += beta
-                * sample_direct::<MEDIA>(
-                    &mut Tracer { scene, media: media.as_ref(), lambda, sampler, stats },
-                    &mut rng,
-                    &ctx,
-                    wo,
-                    scatter,
-                    r_u,
-                    None,
-                );
+            st.l +=
+                st.beta * sample_direct::<MEDIA>(&mut t, &mut rng, &ctx, wo, scatter, st.r_u, None);
         }
 
         // BSDF sampling.
         let wo_local = sp.frame.to_local(wo);
-        let u_lobe = sampler.next_1d();
-        let u_dir = sampler.next_2d();
+        let u_lobe = t.sampler.next_1d();
+        let u_dir = t.sampler.next_2d();
         let Some(bs) = sp.bsdf.sample(wo_local, u_lobe, u_dir) else { break };
         if !(bs.pdf > 0.0) || bs.f.is_black() {
             break;
@@ -359,32 +306,32 @@ pub fn li<const MEDIA: bool>(
             // than the BSDF meant (through an opaque reflector, or back off a refraction).
             break;
         }
-        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
-        r_l = r_u / bs.pdf;
-        if !beta.is_finite() {
+        st.beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        st.r_l = st.r_u / bs.pdf;
+        if !st.beta.is_finite() {
             break;
         }
         if bs.wi.z * wo_local.z < 0.0 {
             let eta = sp.bsdf.refraction_eta(wo_local);
-            eta_scale *= eta * eta;
+            st.eta_scale *= eta * eta;
         }
         // After a delta lobe, emitters hit next get full weight (no other strategy).
-        specular = bs.specular;
-        prev_ctx = ctx;
+        st.specular = bs.specular;
+        st.prev_ctx = ctx;
         ray = spawn_ray(sg.p, sg.p_error, sg.ng, wi);
 
         // Russian roulette on the MIS-normalised throughput with refraction's 1/η'² taken
         // out (PBR 4e §14.2.3). Its random number is drawn at every bounce, so the sample
         // dimensions that follow do not depend on whether roulette ran.
-        let u_rr = sampler.next_1d();
-        let rr_beta = beta * eta_scale / r_u.average();
-        if depth >= RR_START_DEPTH && rr_beta.max_component() < 1.0 {
+        let u_rr = t.sampler.next_1d();
+        let rr_beta = st.beta * st.eta_scale / st.r_u.average();
+        if st.depth >= RR_START_DEPTH && rr_beta.max_component() < 1.0 {
             let q = (1.0 - rr_beta.max_component()).max(0.0);
             if u_rr < q {
                 break;
             }
-            beta /= 1.0 - q;
+            st.beta /= 1.0 - q;
         }
     }
-    l
+    st.l
 }
