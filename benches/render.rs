@@ -27,15 +27,28 @@ fn bench_scene(b: Bencher, rel: &str, threads: usize) {
         eprintln!("skipping: {rel} not found (needs ../shared/assets)");
         return;
     };
-    let loaded = brume::scene::load_asset(&path).expect("asset loads");
-    // Load and Build happen in the untimed input stage: only the Render passes are timed.
-    b.counter(ItemsCount::new((W * H * SPP) as usize))
+    bench_path(b, &path, W, H, threads, brume::lights::LightSampler::default());
+}
+
+/// Render `path` at `w`×`h`, SPP samples; Load and Build happen in the untimed input
+/// stage: only the Render passes are timed.
+fn bench_path(
+    b: Bencher,
+    path: &std::path::Path,
+    w: u32,
+    h: u32,
+    threads: usize,
+    light_sampler: brume::lights::LightSampler,
+) {
+    let loaded = brume::scene::load_asset(path).expect("asset loads");
+    b.counter(ItemsCount::new((w * h * SPP) as usize))
         .with_inputs(|| {
             let mut r = Renderer::new(RenderSettings {
-                width: W,
-                height: H,
+                width: w,
+                height: h,
                 spp: SPP,
                 threads,
+                light_sampler,
                 ..Default::default()
             });
             r.set_scene(loaded.clone());
@@ -91,24 +104,6 @@ fn bench_sampler(b: Bencher, rel: &str, sampler: &str) {
 }
 
 fn bench_sampler_path(b: Bencher, path: &std::path::Path, sampler: &str, w: u32, h: u32) {
-    let loaded = brume::scene::load_asset(path).expect("asset loads");
     let light_sampler = brume::lights::LightSampler::from_name(sampler).expect("sampler name");
-    b.counter(ItemsCount::new((w * h * SPP) as usize))
-        .with_inputs(|| {
-            let mut r = Renderer::new(RenderSettings {
-                width: w,
-                height: h,
-                spp: SPP,
-                threads: 1,
-                light_sampler,
-                ..Default::default()
-            });
-            r.set_scene(loaded.clone());
-            r.prepare().expect("prepare");
-            r
-        })
-        .bench_local_values(|mut r| {
-            while r.render_pass().expect("pass") {}
-            r
-        });
+    bench_path(b, path, w, h, 1, light_sampler);
 }
