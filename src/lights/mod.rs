@@ -5,7 +5,7 @@
 //! the shading point is (`bvh.rs`, `bounds.rs`), or by power (PBR 4e §12.6.2).
 //!
 //! Photometric inputs (lux, candela) become spectral radiometric quantities with
-//! [`NITS_TO_RADIANCE`]: the light's RGB colour is upsampled as an illuminant spectrum
+//! [`NITS_TO_RADIANCE`](crate::material::NITS_TO_RADIANCE): the light's RGB colour is upsampled as an illuminant spectrum
 //! (D65-based), so 1 lux of white light is `683 lm/W · ∫E ȳ dλ = 1`.
 
 mod bounds;
