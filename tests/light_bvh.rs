@@ -243,6 +243,7 @@ fn bvh_prefers_the_lights_near_the_shading_point() {
     // The defensive share d mixes in the power sampler: d × ½ + (1 − d) × 0 for the spot.
     let d = brume::lights::defensive_share(1.0);
     let glossy = LightContext { defensive: d, ..at };
+    // A mixture of exact shares 1/2 and 0 in f32: 1e-6 absolute.
     assert!((bvh.pmf(&glossy, 0) - 0.5 * d).abs() < 1e-6);
 }
 
@@ -268,6 +269,7 @@ fn segment_selection_is_normalised_exact_and_chi2() {
     assert_eq!(positional.len(), 23);
     for seg in &segs {
         let sum: f64 = (0..lights.len()).map(|i| lights.segment_pmf(seg, i) as f64).sum();
+        // f32 products over the tree's levels, summed over 23 lamps: 1e-4 absolute.
         assert!((sum - 1.0).abs() < 1e-4, "segment pmfs sum to {sum}");
         for i in 0..lights.len() {
             if lights.position(i).is_none() {

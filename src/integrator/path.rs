@@ -285,8 +285,14 @@ pub fn li<const MEDIA: bool>(
 
         let scatter =
             Scatter::Surface { bsdf: &sp.bsdf, frame: &sp.frame, ng: sg.ng, p_error: sg.p_error };
-        let ctx = LightContext::surface(sg.p, sg.ng, wo, sp.bsdf.transmits(), sp.bsdf.glossiness())
-            .with_lobe(wo, sp.frame.z, sp.bsdf.glossy_lobe());
+        // The glossiness and lobe cost a few square roots per vertex: only the light BVH
+        // reads them.
+        let ctx = if scene.lights.uses_surface_context() {
+            LightContext::surface(sg.p, sg.ng, wo, sp.bsdf.transmits(), sp.bsdf.glossiness())
+                .with_lobe(wo, sp.frame.z, sp.bsdf.glossy_lobe())
+        } else {
+            LightContext::surface(sg.p, sg.ng, wo, sp.bsdf.transmits(), 0.0)
+        };
         if !sp.bsdf.is_delta() {
             st.l +=
                 st.beta * sample_direct::<MEDIA>(&mut t, &mut rng, &ctx, wo, scatter, st.r_u, None);

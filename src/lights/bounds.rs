@@ -305,6 +305,7 @@ mod tests {
     fn point_importance_is_irradiance() {
         let b = LightBounds::point(Vec3::new(0.0, 2.0, 0.0), 8.0);
         // I / d² at a medium point; × cos at a surface facing it.
+        // f32 rounding of 8 / 4 and a unit cosine: 1e-6 absolute.
         assert!((b.importance(Vec3::ZERO, Vec3::ZERO, false) - 2.0).abs() < 1e-6);
         assert!((b.importance(Vec3::ZERO, Vec3::Y, false) - 2.0).abs() < 1e-6);
         // Behind a one-sided receiver: nothing; a two-sided one receives.
@@ -351,6 +352,7 @@ mod tests {
         let b = LightBounds::point(Vec3::new(0.0, 2.0, 0.0), 3.0);
         let i = b.segment_importance(Vec3::new(-50.0, 0.0, 0.0), Vec3::X, 0.0, f32::INFINITY);
         let exact = 1.5 * (0.5 * PI + 25f32.atan());
+        // Two f32 atan and a cross product: 1e-5 relative.
         assert!((i - exact).abs() < 1e-5 * exact, "{i} vs {exact}");
         // A finite piece, x from −1 to 3: (I/2)(atan(1.5) + atan(0.5)).
         let i = b.segment_importance(Vec3::new(-1.0, 0.0, 0.0), Vec3::X, 0.0, 4.0);

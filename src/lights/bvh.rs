@@ -102,24 +102,6 @@ impl LightBvh {
         self.nodes.len()
     }
 
-    /// Bytes held (nodes and the item tables).
-    pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node>()
-            + self.sorted_bounds.len() * std::mem::size_of::<LightBounds>()
-            + (self.sorted.len() + self.leaf.len()) * 4
-    }
-
-    /// Bounds of `item`'s leaf (`None` for items left out).
-    pub fn leaf_bounds(&self, item: u32) -> Option<&LightBounds> {
-        let leaf = *self.leaf.get(item as usize)?;
-        (leaf != NONE).then(|| &self.nodes[leaf as usize].bounds)
-    }
-
-    /// Bounds of the whole tree.
-    pub fn root_bounds(&self) -> Option<&LightBounds> {
-        self.nodes.first().map(|n| &n.bounds)
-    }
-
     /// Depth of the deepest leaf (the root is depth 0).
     pub fn depth(&self) -> usize {
         let mut max = 0;
@@ -496,6 +478,7 @@ mod tests {
             let p = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 12.0 - 1.0;
             let imp = |b: &LightBounds| b.importance(p, Vec3::ZERO, false);
             let sum: f32 = (0..items.len() as u32).map(|i| tree.pmf(i, imp)).sum();
+            // f32 branch products over ≤ 6 levels, summed over 37 lights: 1e-4 absolute.
             assert!((sum - 1.0).abs() < 1e-4, "pmfs sum to {sum}");
             for k in 0..20 {
                 let u = (k as f32 + rng.next_f32()) / 20.0;

@@ -196,6 +196,13 @@ impl LightSet {
         self.sampler
     }
 
+    /// True when light selection reads the shading point's normal and lobe (the light BVH
+    /// with more than one light); the other strategies ignore everything but the point.
+    #[inline]
+    pub fn uses_surface_context(&self) -> bool {
+        matches!(self.selector, Selector::Bvh(_))
+    }
+
     /// What the selection strategy is, in words (`brume info`).
     pub fn sampler_description(&self) -> String {
         match &self.selector {
@@ -212,15 +219,6 @@ impl LightSet {
                     s.infinite.len()
                 )
             }
-        }
-    }
-
-    /// The light BVH's bounds of light `i` (`None` without the BVH sampler, or for infinite
-    /// lights).
-    pub fn light_bounds(&self, i: usize) -> Option<&LightBounds> {
-        match &self.selector {
-            Selector::Bvh(s) => s.tree.leaf_bounds(i as u32),
-            _ => None,
         }
     }
 

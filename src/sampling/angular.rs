@@ -45,6 +45,8 @@ mod tests {
         for k in 0..50 {
             let u = Vec2::new((k as f32 + 0.5) / 50.0, 0.37);
             let w = sample_uniform_angle(axis, u);
+            // f32 frame rotation: unit length to 1e-5; acos near θ = 0 and π loses half the
+            // digits of its argument, hence 1e-3 rad on the angle.
             assert!((w.length() - 1.0).abs() < 1e-5);
             let theta = axis.dot(w).clamp(-1.0, 1.0).acos();
             assert!((theta - PI * u.x).abs() < 1e-3, "{theta} vs {}", PI * u.x);
@@ -64,6 +66,8 @@ mod tests {
                 * theta.sin()
                 * (std::f64::consts::PI / n as f64);
         }
+        // Midpoint rule with 2000 cells on an integrand ∝ sin θ / sin θ (constant in θ):
+        // exact but for the f32 pdf; 1e-3 leaves room for its rounding.
         assert!((sum - 1.0).abs() < 1e-3, "{sum}");
     }
 }
