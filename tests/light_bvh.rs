@@ -15,7 +15,7 @@ use brume::sampling::Pcg32;
 use brume::scene::{Light, LightKind, Material, MeshData};
 use common::chi2::*;
 use common::scenes::*;
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
 fn emissive(nits: [f32; 3], double_sided: bool) -> Material {
     Material {
@@ -419,6 +419,89 @@ fn bvh_power_and_uniform_renders_agree() {
     let c = render(&s, LightSampler::Uniform, 256, 5, true);
     assert_same_mean("bvh vs power", &a, &b);
     assert_same_mean("bvh vs uniform", &a, &c);
+}
+
+/// A lamp strip of two quads side by side under one emission texture, 8 × 1 texels: the
+/// left half black, the right half bright. The left quad's UVs cover texels 0–1 only.
+/// Plus a dim untextured quad lamp.
+fn textured_strip() -> brume::scene::LoadedScene {
+    use brume::scene::{Texels, Texture, TextureRef, Wrap};
+    let quad = |x0: f32, u0: f32, u1: f32| MeshData {
+        name: "strip".into(),
+        positions: vec![
+            Vec3::new(x0, 2.0, -0.5),
+            Vec3::new(x0 + 1.0, 2.0, -0.5),
+            Vec3::new(x0 + 1.0, 2.0, 0.5),
+            Vec3::new(x0, 2.0, 0.5),
+        ],
+        normals: vec![],
+        uvs: vec![Vec2::new(u0, 0.5), Vec2::new(u1, 0.5), Vec2::new(u1, 0.5), Vec2::new(u0, 0.5)],
+        tangents: vec![],
+        uvs1: vec![],
+        colors: vec![],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        material: 1,
+    };
+    let mut lamp = emissive([20.0, 20.0, 20.0], true);
+    lamp.emissive_texture = Some(TextureRef::new(0, 0));
+    let texels = (0..8).map(|x| if x < 4 { Vec4::ZERO } else { Vec4::ONE }).collect();
+    // A dim plain lamp too: a scene lit only by textured emitters gets the default sun.
+    let mut s = scene(
+        vec![
+            ground_quad(6.0, 0),
+            quad(-1.0, 0.0, 0.2),
+            quad(0.0, 0.7, 1.0),
+            lamp_quad(Vec3::new(3.0, 1.5, -2.0), 0.2, 2),
+        ],
+        vec![lambert([0.6, 0.6, 0.6]), lamp, emissive([2.0; 3], false)],
+    );
+    s.textures.push(Texture {
+        name: "half".into(),
+        width: 8,
+        height: 1,
+        texels: Texels::Float(texels),
+        // Clamped: with repeat, lookups at u = 0 blend in the bright texel 7.
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::ClampToEdge,
+        ..Texture::default()
+    });
+    s
+}
+
+/// A quad exported as two triangles is one light (a scene lit by one keeps the one-light
+/// path); textured emitters are weighed by the texels they cover, and triangles whose
+/// texels are all dark are no lights at all.
+#[test]
+fn quads_are_one_light_and_dark_textured_triangles_none() {
+    let one = scene(vec![ground_quad(6.0, 0), lamp_quad(Vec3::Y * 2.0, 0.5, 1)], {
+        vec![lambert([0.5; 3]), emissive([10.0; 3], false)]
+    });
+    let lights = |s: &brume::scene::LoadedScene| {
+        let mut r =
+            Renderer::new(RenderSettings { width: 8, height: 8, spp: 1, ..Default::default() });
+        r.set_scene(s.clone());
+        r.prepare().expect("prepare");
+        let l = &r.world().resource::<Lights>().0;
+        (l.lights().to_vec(), l.sampler_description())
+    };
+    let (l, how) = lights(&one);
+    assert_eq!(l.len(), 1, "{l:?}");
+    assert!(matches!(l[0], brume::lights::Light::TrianglePair { .. }), "{l:?}");
+    assert!(how.contains("one light"), "{how}");
+    let (l, _) = lights(&textured_strip());
+    let triangles: Vec<_> =
+        l.iter().filter(|l| matches!(l, brume::lights::Light::Triangle { .. })).collect();
+    assert_eq!(triangles.len(), 2, "only the bright quad's two triangles: {l:?}");
+}
+
+/// Leaving the dark triangles out of light selection keeps the image: NEE + MIS with the
+/// textured strip agrees with BSDF sampling alone.
+#[test]
+fn textured_emitter_nee_agrees_with_bsdf_only() {
+    let s = textured_strip();
+    let a = render(&s, LightSampler::Bvh, 64, 11, true);
+    let b = render(&s, LightSampler::Bvh, 1024, 12, false);
+    assert_same_mean("textured strip: NEE vs BSDF only", &a, &b);
 }
 
 /// Steering scattering directions in fog towards the nearest lamp (one-sample MIS with the

@@ -537,6 +537,7 @@ fn needs_default_light(
                 geometry.prototype_material(geometry.instance_prototype(inst), tri)
             }
             Light::Triangle { tri: prim, .. }
+            | Light::TrianglePair { tris: [prim, _], .. }
             | Light::Sphere { prim, .. }
             | Light::Disc { prim, .. } => geometry.prim_material(prim),
             _ => return false,

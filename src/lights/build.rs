@@ -4,9 +4,10 @@
 
 use glam::Vec3;
 
+use super::emitters::{Emitter, pair_emitters};
 use super::select::{BvhSelector, InfiniteEntry, Selector};
 use super::{Light, LightBounds, LightBvh, LightSampler, LightSet, SkyLight};
-use crate::accel::{Prim, SceneGeometry};
+use crate::accel::{NO_INSTANCE, Prim, SceneGeometry};
 use crate::geometry::Shape;
 use crate::material::{MaterialTable, NITS_TO_RADIANCE};
 use crate::sampling::Distribution1D;
@@ -122,15 +123,21 @@ impl LightSet {
                 }
             }
         }
-        // Power of an emitter from its material, area and sides. Emissive textures are not
-        // integrated for the power estimate: the factor alone decides (a texture only
-        // lowers the true power).
-        let emitter_power = |material: u32, area: f32| {
-            let m = materials.get(material);
-            let nits = Vec3::from(m.emissive) * materials.emissive_units.to_nits();
-            let sides = if m.double_sided { 2.0 } else { 1.0 };
+        // Power of an emitter of mean radiance `nits` (linear RGB) over `area`, emitting on
+        // one side or both.
+        let power_of = |nits: Vec3, double_sided: bool, area: f32| {
+            let sides = if double_sided { 2.0 } else { 1.0 };
             let p = luminance(nits * NITS_TO_RADIANCE) * area * std::f32::consts::PI * sides;
             (p > 0.0 && p.is_finite()).then_some(p)
+        };
+        // Power of an emitter from its material's factor alone (analytic shapes).
+        let emitter_power = |material: u32, area: f32| {
+            let m = materials.get(material);
+            power_of(
+                Vec3::from(m.emissive) * materials.emissive_units.to_nits(),
+                m.double_sided,
+                area,
+            )
         };
         // Radiance (film luminance) of an emitter's factor, and whether it emits both ways.
         let emitter_radiance = |material: u32| {
@@ -138,26 +145,32 @@ impl LightSet {
             let nits = Vec3::from(m.emissive) * materials.emissive_units.to_nits();
             (luminance(nits * NITS_TO_RADIANCE), m.double_sided)
         };
-        // Bounds of a flat emitter of `area` whose emitting normals (at the corners, after
-        // the shading-normal flip of `surface_at`) are `normals`: one-sided only when they
-        // all agree, since the emitting side follows the interpolated normal.
-        let flat_bounds = |lo: Vec3, hi: Vec3, normals: &[Vec3], material: u32, area: f32| {
-            let (l, double_sided) = emitter_radiance(material);
-            let agree = normals.iter().all(|n| n.dot(normals[0]) > 0.0);
-            LightBounds::flat(lo, hi, l * area, normals[0], double_sided || !agree)
-        };
-        let corners = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        // Bounds of a flat emitter of mean radiance `l` (film luminance) over `area` whose
+        // emitting normals (at the corners, after the shading-normal flip of `surface_at`)
+        // are `normals`: one-sided only when they all agree, since the emitting side
+        // follows the interpolated normal.
+        let flat_bounds =
+            |lo: Vec3, hi: Vec3, normals: &[Vec3], l: f32, double_sided: bool, area: f32| {
+                let agree = normals.iter().all(|n| n.dot(normals[0]) > 0.0);
+                LightBounds::flat(lo, hi, l * area, normals[0], double_sided || !agree)
+            };
         let mut prim_light = vec![u32::MAX; geometry.prim_count()];
+        // Emissive triangles of the world set, weighed by their mean emission over the
+        // texels their UVs cover (a textured emitter such as the DamagedHelmet's, dark over
+        // 97 % of its texture, would otherwise spend most shadow rays on black triangles).
+        // Those whose texels are all dark are left out: BSDF sampling still finds them, at
+        // full MIS weight, so nothing is lost but they cost no shadow ray.
+        let mut emitters: Vec<Emitter> = Vec::new();
         for i in 0..geometry.prim_count() as u32 {
             let material = geometry.prim_material(i);
             if !materials.is_emissive(material) {
                 continue;
             }
             let (area, light) = match geometry.prim(i) {
-                Prim::Triangle([p0, p1, p2]) => (
-                    0.5 * (p1 - p0).cross(p2 - p0).length(),
-                    Light::Triangle { inst: crate::accel::NO_INSTANCE, tri: i },
-                ),
+                Prim::Triangle(_) => {
+                    emitters.extend(Emitter::of(geometry, materials, NO_INSTANCE, i, material));
+                    continue;
+                }
                 Prim::Shape(Shape::Sphere(s)) => (s.area(), Light::Sphere { prim: i, sphere: *s }),
                 Prim::Shape(Shape::Disc(d)) => (d.area(), Light::Disc { prim: i, disc: *d }),
                 // Other emissive shapes (planes, height fields; scene-file boxes are meshed)
@@ -167,16 +180,11 @@ impl LightSet {
             };
             let Some(p) = emitter_power(material, area) else { continue };
             let b = match &light {
-                Light::Triangle { tri, .. } => {
-                    let [p0, p1, p2] = geometry.triangle_positions(crate::accel::NO_INSTANCE, *tri);
-                    let n =
-                        corners.map(|b| geometry.surface_at(crate::accel::NO_INSTANCE, *tri, b).ng);
-                    flat_bounds(p0.min(p1).min(p2), p0.max(p1).max(p2), &n, material, area)
-                }
                 Light::Disc { prim, disc } => {
                     let n = geometry.shape_surface(*prim, Vec3::ZERO).ng;
                     let r = Vec3::splat(disc.radius);
-                    flat_bounds(disc.frame.origin - r, disc.frame.origin + r, &[n], material, area)
+                    let (l, two) = emitter_radiance(material);
+                    flat_bounds(disc.frame.origin - r, disc.frame.origin + r, &[n], l, two, area)
                 }
                 Light::Sphere { sphere, .. } => {
                     // A sphere of radiance L has intensity L·πr² towards every direction.
@@ -197,6 +205,30 @@ impl LightSet {
             lights.push(light);
             power.push(p);
             bounds.push(b);
+        }
+        for (i, j) in pair_emitters(&emitters) {
+            let first = &emitters[i];
+            let second = j.map(|j| &emitters[j]);
+            let area = first.area + second.map_or(0.0, |e| e.area);
+            let Some(p) = power_of(first.nits, first.double_sided, area) else { continue };
+            let (mut lo, mut hi) = (first.lo, first.hi);
+            let mut normals = first.normals.to_vec();
+            if let Some(e) = second {
+                (lo, hi) = (lo.min(e.lo), hi.max(e.hi));
+                normals.extend_from_slice(&e.normals);
+            }
+            let l = luminance(first.nits * NITS_TO_RADIANCE);
+            let index = lights.len() as u32;
+            prim_light[first.tri as usize] = index;
+            lights.push(match second {
+                Some(e) => {
+                    prim_light[e.tri as usize] = index;
+                    Light::TrianglePair { tris: [first.tri, e.tri], split: first.area / area, area }
+                }
+                None => Light::Triangle { inst: NO_INSTANCE, tri: first.tri },
+            });
+            power.push(p);
+            bounds.push(flat_bounds(lo, hi, &normals, l, first.double_sided, area));
         }
         // Instanced emitters: every instance's emissive triangles are lights of their own
         // (their world areas and positions differ), indexed per instance by rank.
@@ -224,19 +256,19 @@ impl LightSet {
             }
             *first = lights.len() as u32;
             for &tri in list {
-                let [p0, p1, p2] = geometry.triangle_positions(inst as u32, tri);
-                let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
-                // A zero-power emitter keeps its slot (ranks are dense) with power 0: it is
-                // never selected.
+                // A zero-power or dark emitter keeps its slot (ranks are dense) with power
+                // 0: it is never selected.
                 let material = geometry.prototype_material(proto, tri);
-                let p = emitter_power(material, area);
+                let e = Emitter::of(geometry, materials, inst as u32, tri, material);
+                let p = e.as_ref().and_then(|e| power_of(e.nits, e.double_sided, e.area));
                 lights.push(Light::Triangle { inst: inst as u32, tri });
                 power.push(p.unwrap_or(0.0));
-                bounds.push(if p.is_some() {
-                    let n = corners.map(|b| geometry.surface_at(inst as u32, tri, b).ng);
-                    flat_bounds(p0.min(p1).min(p2), p0.max(p1).max(p2), &n, material, area)
-                } else {
-                    none
+                bounds.push(match (&e, p) {
+                    (Some(e), Some(_)) => {
+                        let l = luminance(e.nits * NITS_TO_RADIANCE);
+                        flat_bounds(e.lo, e.hi, &e.normals, l, e.double_sided, e.area)
+                    }
+                    _ => none,
                 });
             }
         }

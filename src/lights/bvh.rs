@@ -175,10 +175,17 @@ impl LightBvh {
 
     /// The importance of the whole tree at a point (the members' exact sum when the root
     /// is a cluster, else the root's bound), halved.
-    #[inline]
-    pub fn root_importance(&self, importance: impl Fn(&LightBounds) -> f32) -> f32 {
-        let mut buf = [0.0f32; CLUSTER];
-        if self.nodes.is_empty() { 0.0 } else { self.node_importance(0, &importance, &mut buf) }
+    #[inline(always)]
+    pub fn root_importance(&self, importance: impl Fn(&LightBounds) -> f32) -> RootImportance {
+        let mut root = RootImportance { sum: 0.0, members: [0.0; CLUSTER] };
+        if let Some(n) = self.nodes.first() {
+            if n.count as usize <= CLUSTER {
+                root.sum = self.node_importance(0, &importance, &mut root.members);
+            } else {
+                root.sum = 0.5 * importance(&n.bounds).max(0.0);
+            }
+        }
+        root
     }
 
     /// Probability of the first of two children with (halved) importances `i0`, `i1`.
@@ -215,16 +222,25 @@ impl LightBvh {
     /// (item, probability). `None` when the root's importance is 0 (no item can
     /// contribute).
     #[inline]
-    pub fn sample(
+    pub fn sample(&self, u: f32, importance: impl Fn(&LightBounds) -> f32) -> Option<(u32, f32)> {
+        let root = self.root_importance(&importance);
+        self.sample_from(&root, u, importance)
+    }
+
+    /// [`LightBvh::sample`] with the root's importance already evaluated by
+    /// [`LightBvh::root_importance`] with the same `importance` (bit-identical results).
+    #[inline]
+    pub fn sample_from(
         &self,
+        root: &RootImportance,
         mut u: f32,
         importance: impl Fn(&LightBounds) -> f32,
     ) -> Option<(u32, f32)> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut bufs = [[0.0f32; CLUSTER]; 2];
-        let root_sum = self.node_importance(0, &importance, &mut bufs[0]);
+        let mut bufs = [root.members, [0.0f32; CLUSTER]];
+        let root_sum = root.sum;
         if !(root_sum > 0.0) {
             return None;
         }
@@ -268,6 +284,18 @@ impl LightBvh {
     /// Probability that [`LightBvh::sample`] with the same `importance` returns `item`.
     #[inline]
     pub fn pmf(&self, item: u32, importance: impl Fn(&LightBounds) -> f32) -> f32 {
+        self.pmf_from(None, item, importance)
+    }
+
+    /// [`LightBvh::pmf`], reusing the root's importance where the caller has it (from
+    /// [`LightBvh::root_importance`] with the same `importance`; bit-identical results).
+    #[inline]
+    pub fn pmf_from(
+        &self,
+        root: Option<&RootImportance>,
+        item: u32,
+        importance: impl Fn(&LightBounds) -> f32,
+    ) -> f32 {
         let Some(&leaf) = self.leaf.get(item as usize) else { return 0.0 };
         if leaf == NONE {
             return 0.0;
@@ -288,8 +316,19 @@ impl LightBvh {
             .iter()
             .position(|&i| i == item)
             .expect("an item lies in its cluster's range");
-        let cluster_sum = self.node_importance(cluster, &importance, &mut buf);
-        if cluster != 0 && !(self.node_importance(0, &importance, &mut scratch) > 0.0) {
+        let cluster_sum = match root {
+            Some(r) if cluster == 0 => {
+                buf = r.members;
+                r.sum
+            }
+            _ => self.node_importance(cluster, &importance, &mut buf),
+        };
+        let root_sum = match root {
+            Some(r) => r.sum,
+            None if cluster != 0 => self.node_importance(0, &importance, &mut scratch),
+            None => cluster_sum,
+        };
+        if cluster != 0 && !(root_sum > 0.0) {
             return 0.0;
         }
         if cluster == 0 && !(cluster_sum > 0.0) {
@@ -332,6 +371,17 @@ impl LightBvh {
         }
         pmf * self.member_share(cluster, k, &buf, cluster_sum)
     }
+}
+
+/// The tree's importance at a point, halved, as [`LightBvh::root_importance`] gives it:
+/// evaluated once per shading point and shared by the infinite-light share, sampling and
+/// the pmf.
+#[derive(Clone, Copy, Debug)]
+pub struct RootImportance {
+    /// The root's halved importance (the members' exact sum when it is a cluster).
+    pub sum: f32,
+    /// The root cluster's halved member importances (unused when the root is no cluster).
+    pub members: [f32; CLUSTER],
 }
 
 /// The cluster's own sum where `node` is the cluster (already computed), else `f()`.

@@ -11,6 +11,7 @@
 mod bounds;
 mod build;
 mod bvh;
+mod emitters;
 mod sample;
 mod select;
 mod sphere;
@@ -75,6 +76,18 @@ pub enum Light {
         inst: u32,
         /// Triangle index within the world set or the instance's prototype.
         tri: u32,
+    },
+    /// Two coplanar emissive triangles of the world set that share an edge and a material
+    /// with untextured emission (a quad, as Blender's exporter writes an area light or a
+    /// window): one light, sampled uniformly by area over both, so that a quad lamp
+    /// is one light to the selection (a scene lit by one keeps the one-light path).
+    TrianglePair {
+        /// The two triangles (world set).
+        tris: [u32; 2],
+        /// Share of the first triangle's area, in (0, 1).
+        split: f32,
+        /// Area of both, m².
+        area: f32,
     },
     /// An emissive disc, sampled uniformly by area (concentric mapping).
     Disc {
@@ -183,7 +196,14 @@ impl LightSet {
 
     /// Number of emissive triangles.
     pub fn emissive_triangle_count(&self) -> usize {
-        self.lights.iter().filter(|l| matches!(l, Light::Triangle { .. })).count()
+        self.lights
+            .iter()
+            .map(|l| match l {
+                Light::Triangle { .. } => 1,
+                Light::TrianglePair { .. } => 2,
+                _ => 0,
+            })
+            .sum()
     }
 
     /// Number of emissive spheres.
@@ -293,13 +313,18 @@ impl LightSet {
         if let Light::Sphere { sphere, .. } = &self.lights[li as usize] {
             return pmf * sphere_pdf(sphere, p_ref, light.p, light.ng);
         }
+        // Uniform area density over the light: a pair's is over both triangles.
+        let area = match &self.lights[li as usize] {
+            Light::TrianglePair { area, .. } => *area,
+            _ => light.area,
+        };
         let d = light.p - p_ref;
         let dist2 = d.length_squared();
         let cos = light.ng.dot(d).abs() / dist2.sqrt();
-        if !(cos > 0.0) || !(light.area > 0.0) {
+        if !(cos > 0.0) || !(area > 0.0) {
             return 0.0;
         }
-        pmf * dist2 / (cos * light.area)
+        pmf * dist2 / (cos * area)
     }
 
     /// Index of the light a surface hit is on, if it is a sampled emitter.

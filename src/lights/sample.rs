@@ -72,6 +72,18 @@ impl LightSet {
                 let sg = geometry.surface_at(inst, tri, sample_uniform_triangle(u));
                 area_light_sample(index, p, &sg, pmf, materials, lambda)
             }
+            Light::TrianglePair { tris, split, area } => {
+                // Choose a triangle by area, reusing u.x; the density is 1/area on both.
+                let (tri, ux) = if u.x < split {
+                    (tris[0], (u.x / split).min(ONE_MINUS_EPSILON))
+                } else {
+                    (tris[1], ((u.x - split) / (1.0 - split)).clamp(0.0, ONE_MINUS_EPSILON))
+                };
+                let b = sample_uniform_triangle(glam::Vec2::new(ux, u.y));
+                let mut sg = geometry.surface_at(crate::accel::NO_INSTANCE, tri, b);
+                sg.area = area;
+                area_light_sample(index, p, &sg, pmf, materials, lambda)
+            }
             Light::Sphere { prim, sphere } => {
                 let ps = sample_sphere(&sphere, p, u)?;
                 let d = ps.p - p;
@@ -185,6 +197,9 @@ fn area_light_sample(
         target: ShadowTarget::Surface { p: sg.p, p_error: sg.p_error, n },
     })
 }
+
+/// Largest f32 below 1.
+const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// KHR_lights_punctual spot attenuation: smoothstep-free linear ramp in cos θ between the
 /// outer and inner cones, squared (the extension's recommended implementation).

@@ -16,7 +16,7 @@ use std::fmt;
 use glam::Vec3;
 
 use super::bounds::LightBounds;
-use super::bvh::LightBvh;
+use super::bvh::{LightBvh, RootImportance};
 use crate::sampling::Distribution1D;
 
 /// Which light-selection strategy next-event estimation uses (`--light-sampler`, scene
@@ -242,56 +242,97 @@ pub(super) struct BvhSelector {
     pub segment_tree: LightBvh,
 }
 
+/// Infinite lights whose importances are kept for reuse within one selection (more are
+/// evaluated again where needed; scenes rarely have more than a sky, a sun and a
+/// background).
+const CACHED_INFINITE: usize = 4;
+
+/// What the BVH strategy evaluates once per shading point: the infinite lights'
+/// importances and share, and the tree's root importance.
+struct Evaluated {
+    /// Importances of the first [`CACHED_INFINITE`] infinite lights.
+    imp: [f32; CACHED_INFINITE],
+    /// Sum of every infinite light's importance.
+    sum: f32,
+    /// Probability of choosing among the infinite lights, in [0, 1].
+    share: f32,
+    /// The tree's root importance (halved).
+    root: RootImportance,
+}
+
 impl BvhSelector {
+    /// Importance of infinite light `k` at `ctx`, from `ev` when cached there.
     #[inline]
-    fn infinite_share(&self, ctx: &LightContext) -> (f32, f32) {
+    fn infinite_importance(&self, ev: &Evaluated, ctx: &LightContext, k: usize) -> f32 {
+        if k < CACHED_INFINITE { ev.imp[k] } else { self.infinite[k].importance(ctx) }
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, ctx: &LightContext) -> Evaluated {
+        let root = self.tree.root_importance(|b| ctx.importance(b));
+        let mut ev = Evaluated { imp: [0.0; CACHED_INFINITE], sum: 0.0, share: 0.0, root };
         if self.infinite.is_empty() {
-            return (0.0, 0.0);
+            return ev;
         }
-        let sum: f32 = self.infinite.iter().map(|e| e.importance(ctx)).sum();
+        let mut sum = 0.0f32;
+        for (k, e) in self.infinite.iter().enumerate() {
+            let imp = e.importance(ctx);
+            if k < CACHED_INFINITE {
+                ev.imp[k] = imp;
+            }
+            sum += imp;
+        }
         // `root_importance` is halved (overflow guard at a light's own position).
-        let tree = 2.0 * self.tree.root_importance(|b| ctx.importance(b));
-        let share = if !(sum > 0.0) {
+        let tree = 2.0 * root.sum;
+        ev.share = if !(sum > 0.0) {
             0.0
         } else if !(tree > 0.0) {
             1.0
         } else {
             (sum / (sum + tree)).clamp(MIN_SHARE, 1.0 - MIN_SHARE)
         };
-        (share, sum)
+        ev.sum = sum;
+        ev
     }
 
     /// Choose by the defensive mixture of power and BVH: (light, mixture pmf).
     #[inline]
     fn select(&self, ctx: &LightContext, u: f32) -> Option<(usize, f32)> {
         let d = ctx.defensive.clamp(0.0, 1.0);
+        let ev = self.evaluate(ctx);
         if u < d {
             let (light, p_power, _) = self.power.sample_discrete((u / d).min(ONE_MINUS_EPSILON));
             if !(p_power > 0.0) {
                 return None;
             }
-            let p = d * p_power + (1.0 - d) * self.pmf_bvh(ctx, light);
+            let p = d * p_power + (1.0 - d) * self.pmf_bvh(&ev, ctx, light);
             return Some((light, p));
         }
-        let (light, p_bvh) = self.select_bvh(ctx, ((u - d) / (1.0 - d)).min(ONE_MINUS_EPSILON))?;
+        let u = ((u - d) / (1.0 - d)).min(ONE_MINUS_EPSILON);
+        let (light, p_bvh) = self.select_bvh(&ev, ctx, u)?;
         Some((light, d * self.power.pmf(light) + (1.0 - d) * p_bvh))
     }
 
     /// Probability that [`BvhSelector::select`] returns `light` (bit-identical to it).
     #[inline]
     fn pmf(&self, ctx: &LightContext, light: usize) -> f32 {
-        let d = ctx.defensive.clamp(0.0, 1.0);
-        d * self.power.pmf(light) + (1.0 - d) * self.pmf_bvh(ctx, light)
+        self.pmf_evaluated(&self.evaluate(ctx), ctx, light)
     }
 
     #[inline]
-    fn select_bvh(&self, ctx: &LightContext, u: f32) -> Option<(usize, f32)> {
-        let (share, sum) = self.infinite_share(ctx);
+    fn pmf_evaluated(&self, ev: &Evaluated, ctx: &LightContext, light: usize) -> f32 {
+        let d = ctx.defensive.clamp(0.0, 1.0);
+        d * self.power.pmf(light) + (1.0 - d) * self.pmf_bvh(ev, ctx, light)
+    }
+
+    #[inline]
+    fn select_bvh(&self, ev: &Evaluated, ctx: &LightContext, u: f32) -> Option<(usize, f32)> {
+        let (share, sum) = (ev.share, ev.sum);
         if u < share {
             let mut target = u / share * sum;
             let mut last = None;
-            for e in &self.infinite {
-                let imp = e.importance(ctx);
+            for (k, e) in self.infinite.iter().enumerate() {
+                let imp = self.infinite_importance(ev, ctx, k);
                 if !(imp > 0.0) {
                     continue;
                 }
@@ -305,21 +346,21 @@ impl BvhSelector {
             return Some((light as usize, share * (imp / sum)));
         }
         let u = ((u - share) / (1.0 - share)).clamp(0.0, ONE_MINUS_EPSILON);
-        let (light, pmf) = self.tree.sample(u, |b| ctx.importance(b))?;
+        let (light, pmf) = self.tree.sample_from(&ev.root, u, |b| ctx.importance(b))?;
         Some((light as usize, (1.0 - share) * pmf))
     }
 
     #[inline]
-    fn pmf_bvh(&self, ctx: &LightContext, light: usize) -> f32 {
-        let (share, sum) = self.infinite_share(ctx);
-        if let Some(e) = self.infinite.iter().find(|e| e.light as usize == light) {
-            let imp = e.importance(ctx);
+    fn pmf_bvh(&self, ev: &Evaluated, ctx: &LightContext, light: usize) -> f32 {
+        let (share, sum) = (ev.share, ev.sum);
+        if let Some(k) = self.infinite.iter().position(|e| e.light as usize == light) {
+            let imp = self.infinite_importance(ev, ctx, k);
             return if imp > 0.0 && share > 0.0 { share * (imp / sum) } else { 0.0 };
         }
         if !(share < 1.0) {
             return 0.0;
         }
-        (1.0 - share) * self.tree.pmf(light as u32, |b| ctx.importance(b))
+        (1.0 - share) * self.tree.pmf_from(Some(&ev.root), light as u32, |b| ctx.importance(b))
     }
 }
 

@@ -161,6 +161,23 @@ impl MaterialTable {
         e
     }
 
+    /// Emission of material `id` over a triangle whose corners carry the UV sets
+    /// `corners` (set 0, set 1): (mean, max) linear RGB in nits over every texel that
+    /// lookups inside the triangle's UV box can read (see
+    /// [`crate::scene::texture::RegionStats`]); the factor twice when untextured. Light
+    /// selection weighs emitters by the mean and leaves out those whose max is zero.
+    pub fn emission_over(&self, id: u32, corners: [[Vec2; 2]; 3]) -> (Vec3, Vec3) {
+        let m = self.get(id);
+        let e = Vec3::from(m.emissive) * self.emissive_units.to_nits();
+        let Some(r) = m.emissive_texture else { return (e, e) };
+        let Some(tex) = self.textures.get(r.texture as usize) else { return (e, e) };
+        let set = if r.texcoord == 1 { 1 } else { 0 };
+        let uv = corners.map(|c| r.transform.apply(c[set]));
+        let (lo, hi) = (uv[0].min(uv[1]).min(uv[2]), uv[0].max(uv[1]).max(uv[2]));
+        let stats = tex.region_stats(lo, hi);
+        (e * stats.mean.truncate(), e * stats.max.truncate())
+    }
+
     /// Spectral emitted radiance of material `id` at `uv` (UV set 0; front face).
     #[inline]
     pub fn emitted_radiance(

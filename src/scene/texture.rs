@@ -119,6 +119,66 @@ impl Texture {
     }
 }
 
+/// Texel statistics over a region of a texture ([`Texture::region_stats`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RegionStats {
+    /// Mean of the texels read.
+    pub mean: Vec4,
+    /// Componentwise maximum of the texels read.
+    pub max: Vec4,
+}
+
+/// Most texels [`Texture::region_stats`] reads; larger regions are read on a strided grid.
+const MAX_REGION_TEXELS: u64 = 1 << 16;
+
+impl Texture {
+    /// Mean and maximum of the texels that lookups anywhere in the UV box `lo`..`hi` can
+    /// read: the box's texels and one more on each side (bilinear filtering), with the
+    /// texture's wrap modes. A box spanning more than the whole texture reads it all.
+    /// Regions over [`MAX_REGION_TEXELS`] texels are read on a regular strided grid, so
+    /// `max` is then exact only for smooth content. A non-finite box reads the whole
+    /// texture; an empty texture gives zeros.
+    pub fn region_stats(&self, lo: Vec2, hi: Vec2) -> RegionStats {
+        let zero = RegionStats { mean: Vec4::ZERO, max: Vec4::ZERO };
+        let n = self.width as usize * self.height as usize;
+        if n == 0 || self.texels.len() < n {
+            return zero;
+        }
+        let (w, h) = (self.width as i64, self.height as i64);
+        let finite = lo.is_finite() && hi.is_finite();
+        // Texel ranges [x0, x1] × [y0, y1] before wrapping, widened by one texel.
+        let range = |lo: f32, hi: f32, size: i64| -> (i64, i64) {
+            let (a, b) = (lo as f64 * size as f64 - 1.0, hi as f64 * size as f64 + 1.0);
+            if !(a.is_finite() && b.is_finite()) || b - a >= size as f64 {
+                return (0, size - 1);
+            }
+            (a.floor() as i64, b.floor() as i64)
+        };
+        let (x0, x1) = if finite { range(lo.x.min(hi.x), lo.x.max(hi.x), w) } else { (0, w - 1) };
+        let (y0, y1) = if finite { range(lo.y.min(hi.y), lo.y.max(hi.y), h) } else { (0, h - 1) };
+        let count = ((x1 - x0 + 1) * (y1 - y0 + 1)) as u64;
+        let stride = ((count as f64 / MAX_REGION_TEXELS as f64).sqrt().ceil() as i64).max(1);
+        let (mut sum, mut max, mut read) = (Vec4::ZERO, Vec4::splat(f32::NEG_INFINITY), 0u32);
+        let mut y = y0;
+        while y <= y1 {
+            let ty = wrap(y, h, self.wrap_t);
+            let mut x = x0;
+            while x <= x1 {
+                let t = self.texel(wrap(x, w, self.wrap_s), ty);
+                sum += t;
+                max = max.max(t);
+                read += 1;
+                x += stride;
+            }
+            y += stride;
+        }
+        if read == 0 {
+            return zero;
+        }
+        RegionStats { mean: sum / read as f32, max }
+    }
+}
+
 /// Maps an integer texel coordinate into [0, n) with the wrap mode. `n` ≥ 1.
 #[inline]
 fn wrap(i: i64, n: i64, mode: Wrap) -> u32 {
@@ -136,6 +196,42 @@ fn wrap(i: i64, n: i64, mode: Wrap) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A 4×1 float texture with one bright texel (x = 2).
+    fn strip() -> Texture {
+        let t = |v: f32| Vec4::splat(v);
+        Texture {
+            width: 4,
+            height: 1,
+            texels: Texels::Float(vec![t(0.0), t(0.0), t(8.0), t(0.0)]),
+            wrap_s: Wrap::ClampToEdge,
+            wrap_t: Wrap::ClampToEdge,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn region_stats_find_what_bilinear_lookups_can_read() {
+        let tex = strip();
+        // Texel 0's box (u in [0, 0.25)) reads texels 0 and 1 (and clamps on the left):
+        // no lookup there can see the bright texel.
+        let s = tex.region_stats(Vec2::new(0.0, 0.0), Vec2::new(0.1, 1.0));
+        assert_eq!(s.max.x, 0.0);
+        // Just left of texel 2's box: bilinear lookups there blend it in.
+        let s = tex.region_stats(Vec2::new(0.3, 0.0), Vec2::new(0.45, 1.0));
+        assert_eq!(s.max.x, 8.0);
+        assert!(s.mean.x > 0.0 && s.mean.x < 8.0);
+        // And the claim behind it: a lookup in the first box really reads 0.
+        assert_eq!(tex.sample(Vec2::new(0.1, 0.5)).x, 0.0);
+        // The whole texture (or a non-finite box): mean 2.
+        let all = tex.region_stats(Vec2::new(-5.0, 0.0), Vec2::new(5.0, 1.0));
+        assert_eq!(all.mean.x, 2.0);
+        let nan = tex.region_stats(Vec2::splat(f32::NAN), Vec2::ONE);
+        assert_eq!(nan.mean.x, 2.0);
+        // Empty textures give zeros, no panic.
+        let empty = Texture { width: 0, height: 0, ..Default::default() };
+        assert_eq!(empty.region_stats(Vec2::ZERO, Vec2::ONE).max, Vec4::ZERO);
+    }
 
     /// 2×2 texture: texel values 0, 1, 2, 3 (in x) row-major; channel = texel id.
     fn tex2x2(filter: Filter, wrap: Wrap) -> Texture {
