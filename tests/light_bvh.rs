@@ -133,7 +133,7 @@ fn many_lights(sampler: LightSampler) -> (LightSet, SceneGeometry, MaterialTable
 }
 
 /// Random shading contexts: surfaces (opaque and transmissive, any orientation) and
-/// medium points, inside and around the lights.
+/// medium points (isotropic and with phase lobes), inside and around the lights.
 fn contexts(n: usize, seed: u64) -> Vec<LightContext> {
     let mut rng = Pcg32::new(seed, 9);
     (0..n)
@@ -145,8 +145,11 @@ fn contexts(n: usize, seed: u64) -> Vec<LightContext> {
             );
             let n =
                 brume::sampling::sample_uniform_sphere(Vec2::new(rng.next_f32(), rng.next_f32()));
-            match k % 4 {
+            match k % 6 {
                 0 => LightContext::medium(p),
+                // Medium points in forward- and back-scattering haze (phase lobes).
+                4 => LightContext::medium(p).with_phase(n, 0.7),
+                5 => LightContext::medium(p).with_phase(n, -0.99),
                 1 => LightContext::surface(p, n, n, false, 0.0),
                 2 => LightContext::surface(p, n, n, true, 0.3),
                 _ => LightContext::surface(p, n, n, false, 1.0),
@@ -245,6 +248,38 @@ fn bvh_prefers_the_lights_near_the_shading_point() {
     let glossy = LightContext { defensive: d, ..at };
     // A mixture of exact shares 1/2 and 0 in f32: 1e-6 absolute.
     assert!((bvh.pmf(&glossy, 0) - 0.5 * d).abs() < 1e-6);
+}
+
+/// In forward-scattering haze the lamp ahead of the ray is worth more than an equal one
+/// behind it: by 4π·HG(g, ±1), (1 + g)/(1 − g)² against (1 − g)/(1 + g)².
+#[test]
+fn phase_lobe_weighs_lights_ahead_of_the_ray() {
+    let (geometry, materials) =
+        (SceneGeometry::default(), MaterialTable::new(vec![], vec![], EmissiveUnits::Nits));
+    let punctual = [point(5.0, Vec3::X, [1.0; 3]), point(5.0, -Vec3::X, [1.0; 3])];
+    let bvh = LightSet::build_with_sampler(
+        &punctual,
+        &geometry,
+        &materials,
+        None,
+        None,
+        LightSampler::Bvh,
+    );
+    let plain = LightContext { defensive: 0.0, ..LightContext::medium(Vec3::ZERO) };
+    assert!((bvh.pmf(&plain, 0) - 0.5).abs() < 1e-6, "no lobe: equal shares");
+    let g = 0.7f32;
+    let (ahead, behind) = ((1.0 + g) / (1.0 - g).powi(2), (1.0 - g) / (1.0 + g).powi(2));
+    let want = ahead / (ahead + behind);
+    let ctx = plain.with_phase(Vec3::X, g);
+    // f32 arithmetic on the same formula: 1e-5.
+    assert!((bvh.pmf(&ctx, 0) - want).abs() < 1e-5, "{} vs {want}", bvh.pmf(&ctx, 0));
+    // Back-scattering flips the preference; a negligible g is no lobe.
+    let back = plain.with_phase(Vec3::X, -g);
+    assert!((bvh.pmf(&back, 1) - want).abs() < 1e-5, "{}", bvh.pmf(&back, 1));
+    assert_eq!(plain.with_phase(Vec3::X, 0.01).phase, None);
+    // Bounded by MAX_PHASE_G: a g of 0.9999 weighs as 0.95 does.
+    let sharp = plain.with_phase(Vec3::X, 0.9999);
+    assert_eq!(sharp.phase.map(|p| p.g), Some(brume::lights::MAX_PHASE_G));
 }
 
 #[test]
@@ -562,4 +597,68 @@ fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
     let (vg, vn) = (noise(&g1, &g2), 4.0 * noise(&n1, &n2));
     eprintln!("two-seed squared differences: guided {vg:.3e}, phase only {vn:.3e}");
     assert!(vg < vn, "steering should lower the noise: {vg:.3e} vs {vn:.3e}");
+}
+
+/// Phase-lobe light selection in forward-scattering fog changes the noise, not the image:
+/// a lamp, a sun and a background in an HG g = 0.8 fog box, the light BVH (which weighs them by the
+/// phase lobe at every medium vertex, in equiangular MIS too) against uniform selection.
+#[test]
+fn phase_lobe_selection_in_fog_is_unbiased() {
+    use brume::scene::{
+        BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc, SpectrumDesc,
+    };
+    let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
+    s.lights.push(point(20.0, Vec3::new(-1.5, 1.5, 0.0), [1.0, 0.9, 0.7]));
+    s.lights.push(Light {
+        name: "sun".into(),
+        kind: LightKind::Directional { illuminance: 3.0 },
+        color: [1.0, 0.95, 0.9],
+        position: Vec3::ZERO,
+        direction: Vec3::new(0.3, -0.5, -1.0).normalize(),
+        range: None,
+    });
+    s.media.push(MediumDesc {
+        name: "haze".into(),
+        coefficients: CoefficientsDesc::Explicit {
+            sigma_s: SpectrumDesc::Constant(0.3),
+            sigma_a: SpectrumDesc::Constant(0.02),
+        },
+        density: DensityDesc::Constant,
+        bounds: BoundsDesc::Box {
+            transform: Mat4::from_scale_rotation_translation(
+                Vec3::new(12.0, 5.0, 12.0),
+                glam::Quat::IDENTITY,
+                Vec3::new(0.0, 2.5, 0.0),
+            ),
+        },
+        phase: PhaseDesc::HenyeyGreenstein { g: 0.8 },
+    });
+    let render = |sampler: LightSampler, seed: u64| -> Vec<f64> {
+        let settings = RenderSettings {
+            width: 32,
+            height: 24,
+            spp: 512,
+            // Single scattering (the estimates the selection steers); deeper orders add
+            // the lamp's double-scattering speckle and nothing to this test.
+            max_depth: 2,
+            seed,
+            light_sampler: sampler,
+            ..Default::default()
+        };
+        let camera =
+            Camera::look_at(Vec3::new(0.0, 1.5, 5.0), Vec3::new(0.0, 1.2, 0.0), Vec3::Y, 0.9);
+        let mut r = Renderer::new(settings);
+        r.world_mut().insert_resource(CameraOverride(camera));
+        r.world_mut().insert_resource(brume::app::Background(Vec3::new(0.02, 0.03, 0.05)));
+        r.set_scene(s.clone());
+        r.prepare().expect("prepare");
+        while r.render_pass().expect("pass") {}
+        r.finish().expect("finish");
+        luminances(&r.world().resource::<DevelopedImage>().linear)
+    };
+    assert_same_mean(
+        "bvh (phase lobes) vs uniform in fog",
+        &render(LightSampler::Bvh, 1),
+        &render(LightSampler::Uniform, 2),
+    );
 }

@@ -271,9 +271,6 @@ pub(super) fn equiangular_direct(
         return SampledSpectrum::ZERO;
     }
     let p = seg.o + seg.d * t;
-    // The probability that next-event estimation from a distance-sampled vertex at `p`
-    // picks the same light (the other strategy of the balance weight).
-    let pmf_nee = scene.lights.pmf(&LightContext::medium(p), index);
     let Some(ls) = scene.lights.sample_selected(
         index,
         pmf,
@@ -301,6 +298,11 @@ pub(super) fn equiangular_direct(
     let mut scattered = SampledSpectrum::ZERO;
     let p_e = pmf * pdf_t;
     for &(sigma_s, phase) in mp.scatterers() {
+        // The probability that next-event estimation from a distance-sampled vertex at
+        // `p` scattering in this medium picks the same light (its context carries this
+        // medium's phase lobe): the other strategy of the balance weight.
+        let ctx = LightContext::medium(p).with_phase(seg.d, phase.mean_cosine());
+        let pmf_nee = scene.lights.pmf(&ctx, index);
         let p_d = pmf_nee * distance_density(r_u, tr_cam, sigma_s);
         scattered += sigma_s * (phase.eval(wo, ls.wi) * p_e / (p_e + p_d));
     }

@@ -64,7 +64,7 @@ pub(super) fn scatter_in_medium<const MEDIA: bool>(
         t: (p - seg.o).dot(seg.d),
         sigma_s,
     });
-    let ctx = LightContext::medium(p);
+    let ctx = LightContext::medium(p).with_phase(seg.d, phase.mean_cosine());
     let guide = if settings.lamp_guiding {
         t.scene.lights.nearest_lamp(p).and_then(|q| {
             let axis = (q - p).normalize_or_zero();

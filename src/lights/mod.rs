@@ -18,7 +18,9 @@ mod sphere;
 pub use bounds::LightBounds;
 pub use bvh::LightBvh;
 pub use sample::spot_falloff;
-pub use select::{GlossyLobe, LightContext, LightSampler, SegmentContext, defensive_share};
+pub use select::{
+    GlossyLobe, LightContext, LightSampler, MAX_PHASE_G, PhaseLobe, SegmentContext, defensive_share,
+};
 pub use sphere::{SpherePointSample, sample_sphere, sphere_pdf};
 
 use glam::{Vec2, Vec3};

@@ -74,6 +74,48 @@ pub struct LightContext {
     pub defensive: f32,
     /// A glossy lobe (see [`GlossyLobe`]); `None` for diffuse surfaces and media.
     pub lobe: Option<GlossyLobe>,
+    /// A medium point's forward-scattering lobe (see [`PhaseLobe`]); `None` on surfaces
+    /// and for isotropic or symmetric phase functions.
+    pub phase: Option<PhaseLobe>,
+}
+
+/// The lobe of a medium point's phase function, as light selection weighs it: each light
+/// by `4π·HG(g, cos θ)` towards its best direction, θ from `axis` (a Henyey–Greenstein
+/// lobe of the phase function's mean cosine). In forward-scattering haze (g = 0.7) a sun
+/// ahead of the ray is worth ~20× its irradiance share and one behind it ~0.1×;
+/// weighing by irradiance alone left the forward-scattered sun under-sampled. A heuristic
+/// like [`GlossyLobe`]: it steers the choice only, every pmf stays exact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseLobe {
+    /// Unit direction of the peak (the ray direction for g > 0).
+    pub axis: Vec3,
+    /// |mean cosine|, in (0, [`MAX_PHASE_G`]].
+    pub g: f32,
+}
+
+/// Largest asymmetry the selection heuristic uses (its peak factor is then
+/// (1 + g)/(1 − g)² = 780): sharper lobes would let one light take every choice.
+pub const MAX_PHASE_G: f32 = 0.95;
+
+impl PhaseLobe {
+    /// The lobe for a vertex whose incoming ray travels along `d` (unit), with phase
+    /// mean cosine `g`; `None` when |g| is negligible.
+    #[inline]
+    pub fn new(d: Vec3, g: f32) -> Option<Self> {
+        if !(g.abs() > 0.05) {
+            return None;
+        }
+        let axis = if g > 0.0 { d } else { -d };
+        Some(Self { axis, g: g.abs().min(MAX_PHASE_G) })
+    }
+
+    /// `4π·HG(g, c)` for cosine `c` with the axis.
+    #[inline]
+    fn factor(&self, c: f32) -> f32 {
+        let g = self.g;
+        let denom = (1.0 + g * g - 2.0 * g * c.clamp(-1.0, 1.0)).max(1e-6);
+        (1.0 - g * g) / (denom * denom.sqrt())
+    }
 }
 
 /// A glossy reflection lobe as a spherical Gaussian `exp(λ (cos θ − 1))` about the mirror
@@ -120,7 +162,14 @@ impl LightContext {
     /// A point in a medium: every direction receives.
     #[inline]
     pub fn medium(p: Vec3) -> Self {
-        Self { p, n: Vec3::ZERO, two_sided: true, defensive: defensive_share(0.0), lobe: None }
+        Self {
+            p,
+            n: Vec3::ZERO,
+            two_sided: true,
+            defensive: defensive_share(0.0),
+            lobe: None,
+            phase: None,
+        }
     }
 
     /// A surface point with geometric normal `ng`, seen from `wo`: an opaque surface
@@ -129,7 +178,22 @@ impl LightContext {
     #[inline]
     pub fn surface(p: Vec3, ng: Vec3, wo: Vec3, transmits: bool, glossiness: f32) -> Self {
         let n = if ng.dot(wo) < 0.0 { -ng } else { ng };
-        Self { p, n, two_sided: transmits, defensive: defensive_share(glossiness), lobe: None }
+        Self {
+            p,
+            n,
+            two_sided: transmits,
+            defensive: defensive_share(glossiness),
+            lobe: None,
+            phase: None,
+        }
+    }
+
+    /// With the phase lobe of a medium vertex reached along `d` (unit) whose phase function
+    /// has mean cosine `g` (see [`PhaseLobe`]).
+    #[inline]
+    pub fn with_phase(mut self, d: Vec3, g: f32) -> Self {
+        self.phase = PhaseLobe::new(d, g);
+        self
     }
 
     /// With a glossy lobe about the mirror direction of `wo` for shading normal `ns`, of
@@ -151,8 +215,12 @@ impl LightContext {
     #[inline]
     pub fn importance(&self, b: &LightBounds) -> f32 {
         let imp = b.importance(self.p, self.n, self.two_sided);
-        match &self.lobe {
+        let imp = match &self.lobe {
             Some(lobe) if imp > 0.0 => imp * lobe.factor(b.max_cos_towards(self.p, lobe.axis)),
+            _ => imp,
+        };
+        match &self.phase {
+            Some(ph) if imp > 0.0 => imp * ph.factor(b.max_cos_towards(self.p, ph.axis)),
             _ => imp,
         }
     }
@@ -187,11 +255,27 @@ pub(super) struct InfiniteEntry {
 }
 
 impl InfiniteEntry {
+    /// The largest cosine between `axis` and a direction into the light's cone (1 for a
+    /// light from every direction).
+    #[inline]
+    fn towards(&self, axis: Vec3) -> f32 {
+        let Some(dir) = self.dir else { return 1.0 };
+        let a = axis.dot(dir).clamp(-1.0, 1.0);
+        if a >= self.cos_r {
+            1.0
+        } else {
+            a * self.cos_r + (1.0 - a * a).max(0.0).sqrt() * self.sin_r
+        }
+    }
+
     #[inline]
     fn importance(&self, ctx: &LightContext) -> f32 {
         let Some(dir) = self.dir else { return self.e };
         if ctx.n == Vec3::ZERO {
-            return self.e;
+            return match &ctx.phase {
+                Some(ph) => self.e * ph.factor(self.towards(ph.axis)),
+                None => self.e,
+            };
         }
         let mut c = ctx.n.dot(dir);
         if ctx.two_sided {
