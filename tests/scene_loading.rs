@@ -39,7 +39,7 @@ fn bad_missing_buffer() {
 fn bad_missing_texture() {
     let e = expect_err(&fixture("bad/missing_texture.gltf"), load_gltf);
     assert!(
-        matches!(&e.kind, SceneErrorKind::MissingTexture { uri } if uri == "missing_texture.png"),
+        matches!(&e.kind, SceneErrorKind::MissingTexture { uri, .. } if uri == "missing_texture.png"),
         "kind: {e}"
     );
 }
@@ -137,7 +137,7 @@ fn bad_obj_nan_vertex() {
 fn bad_obj_missing_texture() {
     let e = expect_err(&fixture("bad/obj_missing_texture.obj"), load_obj);
     assert!(
-        matches!(&e.kind, SceneErrorKind::MissingTexture { uri } if uri == "no_such_texture.png"),
+        matches!(&e.kind, SceneErrorKind::MissingTexture { uri, .. } if uri == "no_such_texture.png"),
         "kind: {e}"
     );
 }

@@ -239,13 +239,13 @@ fn sky_flag_helpers() {
     );
     let err = |r: Result<Option<SkyDesc>, String>| r.err().unwrap_or_default();
     for (r, flag, what) in [
-        (sky_from_flags(None, Some(3.0), None), "--turbidity", "needs --sky"),
-        (sky_from_flags(None, None, Some(0.3)), "--ground-albedo", "needs --sky"),
+        (sky_from_flags(None, Some(3.0), None), "--turbidity", "add --sky MODEL"),
+        (sky_from_flags(None, None, Some(0.3)), "--albedo", "add --sky MODEL"),
         (sky_from_flags(Some("nishita"), None, None), "--sky `nishita`", "unknown sky model"),
         (sky_from_flags(Some("hosek"), Some(-1.0), None), "--turbidity", "-1"),
         (sky_from_flags(Some("hosek"), Some(f32::INFINITY), None), "--turbidity", "finite"),
-        (sky_from_flags(Some("hosek"), None, Some(1.5)), "--ground-albedo", "1.5"),
-        (sky_from_flags(Some("preetham"), None, Some(0.3)), "--ground-albedo", "preetham"),
+        (sky_from_flags(Some("hosek"), None, Some(1.5)), "--albedo", "1.5"),
+        (sky_from_flags(Some("preetham"), None, Some(0.3)), "--albedo", "preetham"),
         (sky_from_flags(Some("uniform:1,1,1"), Some(3.0), None), "--turbidity", "uniform"),
         (sky_from_flags(Some("uniform"), None, None), "--sky `uniform`", "colour"),
         (sky_from_flags(Some("uniform:1,x,1"), None, None), "--sky", "not a number"),

@@ -77,13 +77,17 @@ pub struct RenderArgs {
     /// hosek-wilkie, physical, uniform:R,G,B, none. Overrides the scene's sky.
     #[arg(long)]
     pub sky: Option<String>,
-    /// Sky turbidity (Preetham [1.7, 10], Hošek–Wilkie [1, 10], physical: aerosols; needs
-    /// --sky).
+    /// Sky turbidity (Preetham [1.7, 10], Hošek–Wilkie [1, 10], physical: aerosols) of the
+    /// --sky model, or else of the scene's own sky.
     #[arg(long)]
     pub turbidity: Option<f32>,
-    /// Ground albedo of the Hošek–Wilkie or physical sky, [0, 1] (needs --sky).
-    #[arg(long, alias = "ground-albedo")]
+    /// Ground albedo of the Hošek–Wilkie or physical sky, [0, 1] (also --ground-albedo), of
+    /// the --sky model, or else of the scene's own sky.
+    #[arg(long)]
     pub albedo: Option<f32>,
+    /// `--ground-albedo`: the same as --albedo (kept apart so messages name what was typed).
+    #[arg(long = "ground-albedo", hide = true, conflicts_with = "albedo")]
+    pub ground_albedo: Option<f32>,
     /// Sun elevation above the horizon, degrees.
     #[arg(long = "sun-elevation", allow_hyphen_values = true)]
     pub sun_elevation: Option<f32>,
@@ -166,6 +170,13 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
         prepared.loaded.media.push(m);
     }
     apply_sky_flags(&mut prepared.loaded, &a)?;
+    if let (Some(b), Some(sky)) = (&a.background, sky_over_background(&prepared.loaded)) {
+        eprintln!(
+            "warning: --background `{b}` has no visible effect: the scene has a {sky} sky, and a \
+             background is only added to the sky's radiance, which outshines it; for a uniform \
+             backdrop use --sky uniform:R,G,B, or --sky none to keep only the background"
+        );
+    }
     let mut settings = settings_for(&prepared, Some(&a))?;
     let options = camera_options(&prepared, Some(&a))?;
     // A lat-long panorama is 2:1 unless a height is given.
@@ -258,6 +269,18 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     Ok(())
 }
 
+/// The model of the sky that will be drawn over a uniform background, or `None` where the
+/// background shows (no sky, `none`, or a uniform sky, whose colour the background replaces).
+/// A sun without a sky gets the default Hošek–Wilkie sky.
+fn sky_over_background(loaded: &LoadedScene) -> Option<&'static str> {
+    use scene::sky_spec::SkyModelKind;
+    match loaded.sky.as_ref().map(|s| &s.model) {
+        Some(scene::SkyModelDesc::Uniform(_) | scene::SkyModelDesc::None) => None,
+        Some(m) => Some(SkyModelKind::of(m).name()),
+        None => loaded.sun.as_ref().map(|_| SkyModelKind::HosekWilkie.name()),
+    }
+}
+
 /// The error estimate as the stats line prints it (`n/a` before two samples per pixel).
 fn format_error_estimate(e: f64) -> String {
     if e.is_finite() { format!("{e:.4}") } else { "n/a".into() }
@@ -282,10 +305,30 @@ fn install_ctrlc(signal: &brume::app::StopSignal) {
 /// `--sky`, `--turbidity`, `--albedo`, `--sun-*` override the scene's sky and sun.
 fn apply_sky_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), brume::Error> {
     let bad = brume::Error::Settings;
-    if let Some(sky) =
-        scene::sky_from_flags(a.sky.as_deref(), a.turbidity, a.albedo).map_err(bad)?
-    {
-        loaded.sky = Some(sky);
+    // Messages name the albedo flag as it was typed.
+    let keys = scene::sky_spec::SkyKeyNames {
+        ground_albedo: if a.ground_albedo.is_some() { "--ground-albedo" } else { "--albedo" },
+        ..scene::sky_spec::SKY_FLAG_KEYS
+    };
+    let albedo = a.albedo.or(a.ground_albedo);
+    match (&a.sky, &loaded.sky) {
+        // Without --sky, --turbidity and --albedo adjust the scene's own sky.
+        (None, Some(own)) => {
+            if let Some(sky) =
+                scene::sky_spec::override_sky_from_flags(&keys, own, a.turbidity, albedo)
+                    .map_err(bad)?
+            {
+                loaded.sky = Some(sky);
+            }
+        }
+        _ => {
+            if let Some(sky) =
+                scene::sky_spec::sky_from_flags_keyed(&keys, a.sky.as_deref(), a.turbidity, albedo)
+                    .map_err(bad)?
+            {
+                loaded.sky = Some(sky);
+            }
+        }
     }
     apply_envmap_flags(loaded, a)?;
     if a.sun_elevation.is_some() || a.sun_azimuth.is_some() {

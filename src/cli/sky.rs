@@ -1,6 +1,7 @@
-//! `brume sky`: a sky model written as a lat-long EXR.
+//! `brume sky`: a sky model written as a lat-long image: a linear EXR or Radiance HDR (an
+//! HDRI for other renderers), or a tone-mapped PNG preview, chosen by the output's extension.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 
@@ -35,17 +36,20 @@ pub struct SkyArgs {
     /// Image width (the height is half of it).
     #[arg(long, default_value_t = 1024)]
     pub width: u32,
-    /// Output lat-long EXR.
+    /// Output lat-long image, by extension: `.exr` (linear float32 OpenEXR), `.hdr` (linear
+    /// Radiance RGBE) or `.png` (8-bit sRGB preview: automatic exposure, ACES tone map).
     #[arg(short = 'o', long = "output", default_value = "sky.exr")]
     pub output: PathBuf,
 }
 
-/// `brume sky`: write a sky model as a lat-long EXR (an HDRI for other renderers), in the
-/// film's radiance convention. Lat-long convention: +Y up, column u = (i + 0.5)/W → azimuth
+/// `brume sky`: write a sky model as a lat-long image (an HDRI for other renderers), in the
+/// film's radiance convention, in the format the output's extension names ([`SkyFormat`]). Lat-long convention: +Y up, column u = (i + 0.5)/W → azimuth
 /// 2πu from +X toward +Z, row 0 at the top, θ = πv from +Y.
 pub fn sky(a: SkyArgs) -> Result<(), brume::Error> {
     use brume::sky::{PerezInput, SkyModelKind, SkyParams, render_latlong};
     let bad = brume::Error::Settings;
+    // Checked first: a wrong extension fails before any work.
+    let format = SkyFormat::from_path(&a.output).map_err(bad)?;
     let model = match a.model.as_str() {
         "preetham" => SkyModelKind::Preetham,
         "hosek-wilkie" | "hosek" => SkyModelKind::HosekWilkie,
@@ -94,6 +98,67 @@ pub fn sky(a: SkyArgs) -> Result<(), brume::Error> {
     // The lat-long image is 2:1, so the width is made even.
     let w = a.width & !1;
     let image = render_latlong(&model, if a.no_sun { None } else { Some(&sun) }, w);
-    brume::film::write_exr(&a.output, w, w / 2, &image)?;
+    write_sky(&a.output, format, w, w / 2, &image)
+}
+
+/// The image formats `brume sky` writes, from the output path's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkyFormat {
+    /// `.exr`: linear float32 RGB OpenEXR.
+    Exr,
+    /// `.hdr`: linear Radiance RGBE.
+    Hdr,
+    /// `.png`: 8-bit sRGB, automatic exposure and the ACES tone map (a preview).
+    Png,
+}
+
+impl SkyFormat {
+    /// The format for `path`'s extension (case-insensitive), or a message naming the
+    /// extension and the ones that are written.
+    pub fn from_path(path: &Path) -> Result<Self, String> {
+        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("exr") => Ok(Self::Exr),
+            Some("hdr") => Ok(Self::Hdr),
+            Some("png") => Ok(Self::Png),
+            Some(other) => Err(format!(
+                "{}: cannot write a '.{other}' image: brume sky writes .exr (linear OpenEXR), \
+                 .hdr (linear Radiance HDR) or .png (tone-mapped preview)",
+                path.display()
+            )),
+            None => Err(format!(
+                "{}: no file extension: brume sky writes .exr (linear OpenEXR), .hdr (linear \
+                 Radiance HDR) or .png (tone-mapped preview)",
+                path.display()
+            )),
+        }
+    }
+}
+
+/// Write the lat-long `image` (linear Rec. 709, row 0 at the top) to `path` as `format`,
+/// atomically (nothing is left at `path` on failure).
+fn write_sky(
+    path: &Path,
+    format: SkyFormat,
+    w: u32,
+    h: u32,
+    image: &[glam::Vec3],
+) -> Result<(), brume::Error> {
+    use brume::film::{Exposure, ToneMap, develop, write_bytes, write_exr, write_png};
+    match format {
+        SkyFormat::Exr => write_exr(path, w, h, image)?,
+        SkyFormat::Png => write_png(path, w, h, &develop(image, Exposure::Auto, ToneMap::Aces))?,
+        SkyFormat::Hdr => {
+            let pixels: Vec<image::Rgb<f32>> =
+                image.iter().map(|c| image::Rgb([c.x.max(0.0), c.y.max(0.0), c.z.max(0.0)])).collect();
+            let mut bytes = Vec::new();
+            image::codecs::hdr::HdrEncoder::new(&mut bytes)
+                .encode(&pixels, w as usize, h as usize)
+                .map_err(|e| {
+                    brume::Error::Settings(format!("{}: HDR encoding failed: {e}", path.display()))
+                })?;
+            write_bytes(path, &bytes)?;
+        }
+    }
     Ok(())
 }

@@ -82,10 +82,18 @@ pub enum SceneErrorKind {
     },
     /// A texture image file referenced by a material does not exist or cannot be read.
     /// (An image that exists but cannot be *decoded* is only a warning; its slot is dropped.)
-    #[error("texture file \"{uri}\" is missing or unreadable")]
+    #[error(
+        "texture file \"{uri}\" is missing or unreadable (looked for {}: {reason})",
+        path.display()
+    )]
     MissingTexture {
         /// The image URI / path as written in the file.
         uri: String,
+        /// Where it was looked for: `uri` resolved against the referencing file's folder
+        /// (absolute where the folder could be made absolute).
+        path: PathBuf,
+        /// The operating system's reason (e.g. "No such file or directory").
+        reason: String,
     },
     /// A texture the user explicitly asked for (scene-file `texture = "x.png"`) could not
     /// be decoded.
@@ -141,8 +149,8 @@ pub enum SceneErrorKind {
     /// TOML syntax error in a scene file (message includes line and column).
     #[error("scene file syntax error: {0}")]
     SceneFile(String),
-    /// A key the scene-file schema does not know (typo?).
-    #[error("unknown key `{key}` at line {line}, column {column}")]
+    /// A key the scene-file schema does not know (typo?), the only one in the file.
+    #[error("unknown key `{key}` at line {line}, column {column}{}", did_you_mean(suggestion))]
     UnknownKey {
         /// The unknown key as written.
         key: String,
@@ -150,6 +158,14 @@ pub enum SceneErrorKind {
         line: usize,
         /// 1-based column.
         column: usize,
+        /// The closest key the section knows, when one is close (a likely typo).
+        suggestion: Option<String>,
+    },
+    /// Several keys the scene-file schema does not know, every one of them, in file order.
+    #[error("{} unknown keys: {}", keys.len(), list_unknown(keys))]
+    UnknownKeys {
+        /// The unknown keys.
+        keys: Vec<UnknownKeyInfo>,
     },
     /// A scene-file (or glTF camera/light/medium-extras) value that is out of range or of the
     /// wrong type.
@@ -172,6 +188,49 @@ pub enum SceneErrorKind {
         /// The asset's error (its `path` is the asset file).
         source: Box<SceneError>,
     },
+}
+
+/// One unknown scene-file key: what was written, where, and the closest known key.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownKeyInfo {
+    /// The unknown key as written.
+    pub key: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// The closest key the section knows, when one is close (a likely typo).
+    pub suggestion: Option<String>,
+}
+
+impl fmt::Display for UnknownKeyInfo {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "`{}` at line {}, column {}{}",
+            self.key,
+            self.line,
+            self.column,
+            did_you_mean(&self.suggestion)
+        )
+    }
+}
+
+/// " (did you mean `x`?)", or "" without a suggestion.
+fn did_you_mean(s: &Option<String>) -> String {
+    s.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default()
+}
+
+/// The keys of [`SceneErrorKind::UnknownKeys`], `; `-separated on one line.
+fn list_unknown(keys: &[UnknownKeyInfo]) -> String {
+    keys.iter().map(|k| k.to_string()).collect::<Vec<_>>().join("; ")
+}
+
+/// A [`SceneErrorKind::MissingTexture`] for `uri`, looked for at `path` (made absolute
+/// where possible, so the message shows where the file was expected).
+pub(crate) fn missing_texture(uri: &str, path: &Path, e: &std::io::Error) -> SceneErrorKind {
+    let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    SceneErrorKind::MissingTexture { uri: uri.to_string(), path, reason: e.to_string() }
 }
 
 #[cfg(test)]

@@ -157,7 +157,9 @@ pub fn parse_fog_spec(spec: &str) -> Result<MediumDesc, String> {
     let bounded = !matches!(bounds, BoundsDesc::Infinite);
     let parts = p.build(&FOG_KEYS, bounded).map_err(|e| match raw(&e.key) {
         Some(v) => format!("--fog `{}={v}`: {}", e.key, e.message),
-        None => format!("--fog `{}`: {}", e.key, e.message),
+        // The key the message is about was not typed (a missing coefficient): quote the
+        // spec as the user wrote it, not a key they never wrote.
+        None => format!("--fog `{}`: {}", spec.trim(), e.message),
     })?;
     Ok(parts.into_desc(name, bounds))
 }
@@ -242,5 +244,9 @@ mod tests {
         assert!(e.contains("unknown key `fogginess`"), "unknown key: {e}");
         let e = parse_fog_spec("").err().unwrap_or_default();
         assert!(e.contains("empty"), "empty spec: {e}");
+        // A missing coefficient quotes what was typed, not the key that is missing.
+        let e = parse_fog_spec("g=0.5").err().unwrap_or_default();
+        assert!(e.starts_with("--fog `g=0.5`: "), "quotes the user's text: {e}");
+        assert!(!e.starts_with("--fog `sigma_s`"), "does not quote an untyped key: {e}");
     }
 }

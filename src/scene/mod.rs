@@ -15,7 +15,7 @@ mod types;
 pub use types::*;
 
 mod error;
-pub use error::{SceneError, SceneErrorKind};
+pub use error::{SceneError, SceneErrorKind, UnknownKeyInfo};
 
 pub mod fog_spec;
 pub mod gltf;

@@ -196,8 +196,8 @@ fn convert_material(
             Some(s) => *s,
             None => {
                 let p = dir.join(tex);
-                let bytes =
-                    std::fs::read(&p).map_err(|_| K::MissingTexture { uri: tex.clone() })?;
+                let bytes = std::fs::read(&p)
+                    .map_err(|e| crate::scene::error::missing_texture(tex, &p, &e))?;
                 let s = match Texture::decode(tex.clone(), &bytes, true) {
                     Ok(t) => {
                         scene.textures.push(t);

@@ -93,8 +93,9 @@ impl Loader<'_> {
                             K::Gltf(format!("image {i}: malformed data URI {}", short_uri(uri)))
                         })?
                     } else {
-                        std::fs::read(dir.join(percent_decode(uri)))
-                            .map_err(|_| K::MissingTexture { uri: uri.clone() })?
+                        let p = dir.join(percent_decode(uri));
+                        std::fs::read(&p)
+                            .map_err(|e| crate::scene::error::missing_texture(uri, &p, &e))?
                     };
                     (short_uri(uri), data)
                 }

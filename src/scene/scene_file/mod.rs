@@ -38,6 +38,7 @@ mod objects;
 mod parse;
 mod render;
 mod sky;
+mod unknown;
 
 pub use assets::{AssetEntry, Scale, transform_from};
 pub use camera::{CameraLensOptions, CameraSection, DEFAULT_YFOV_DEG, parse_equirect};
@@ -139,8 +140,9 @@ pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneErr
             let t = if tex == "wood" {
                 wood_texture(WOOD_TEXTURE_SIZE, WOOD_TEXTURE_SIZE, wood_seed)
             } else {
-                let bytes = std::fs::read(dir.join(tex))
-                    .map_err(|_| fail(K::MissingTexture { uri: tex.clone() }))?;
+                let p = dir.join(tex);
+                let bytes = std::fs::read(&p)
+                    .map_err(|e| fail(crate::scene::error::missing_texture(tex, &p, &e)))?;
                 Texture::decode(tex.clone(), &bytes, true).map_err(|e| {
                     fail(K::TextureDecode { uri: tex.clone(), message: e.to_string() })
                 })?

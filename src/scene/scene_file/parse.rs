@@ -26,8 +26,19 @@ pub fn parse_scene_str(text: &str) -> Result<SceneFile, K> {
             return Err(K::NotYetSupported { section: section.to_string() });
         }
     }
-    // Pass 2: the schema.
-    let sf: SceneFile = toml::from_str(text).map_err(|e| map_de_error(text, &e))?;
+    // Pass 2: the schema. On failure, every unknown key is reported (with suggestions)
+    // before any other error: a typo often causes the others.
+    let sf: SceneFile = toml::from_str(text).map_err(|e| {
+        let mut unknown = super::unknown::unknown_keys::<SceneFile>(text);
+        match unknown.len() {
+            0 => map_de_error(text, &e),
+            1 => {
+                let k = unknown.remove(0);
+                K::UnknownKey { key: k.key, line: k.line, column: k.column, suggestion: k.suggestion }
+            }
+            _ => K::UnknownKeys { keys: unknown },
+        }
+    })?;
     validate(&sf)?;
     Ok(sf)
 }
@@ -40,7 +51,7 @@ fn location(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> Option<(usize, usize)> {
+pub(super) fn line_col(text: &str, offset: usize) -> Option<(usize, usize)> {
     let before = text.get(..offset)?;
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map(|s| s.chars().count()).unwrap_or(0) + 1;
@@ -48,7 +59,7 @@ fn line_col(text: &str, offset: usize) -> Option<(usize, usize)> {
 }
 
 /// The first `backticked` word after `prefix` in a serde message.
-fn backticked_after<'m>(msg: &'m str, prefix: &str) -> Option<&'m str> {
+pub(super) fn backticked_after<'m>(msg: &'m str, prefix: &str) -> Option<&'m str> {
     let rest = msg.split_once(prefix)?.1;
     let rest = rest.strip_prefix('`')?;
     Some(rest.split_once('`')?.0)
@@ -60,7 +71,7 @@ fn map_de_error(text: &str, e: &toml::de::Error) -> K {
     let span = e.span();
     let (line, column) = span.clone().and_then(|s| line_col(text, s.start)).unwrap_or((0, 0));
     if let Some(key) = backticked_after(&msg, "unknown field ") {
-        return K::UnknownKey { key: key.to_string(), line, column };
+        return K::UnknownKey { key: key.to_string(), line, column, suggestion: None };
     }
     let key = backticked_after(&msg, "missing field ").map(str::to_string).or_else(|| {
         // The key of the `key = value` line the span points at.

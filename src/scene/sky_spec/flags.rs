@@ -1,6 +1,6 @@
 //! The sky and sun from the command-line flags and `--sky` model strings.
 
-use super::kinds::{SKY_FLAG_KEYS, SUN_FLAG_KEYS, SkyModelKind, model_names};
+use super::kinds::{SKY_FLAG_KEYS, SUN_FLAG_KEYS, SkyKeyNames, SkyModelKind, model_names};
 use super::sky::SkyParams;
 use super::sun::SunParams;
 use crate::scene::types::*;
@@ -97,22 +97,36 @@ pub fn parse_sky_model(name: &str) -> Result<SkyModelDesc, String> {
 }
 
 /// The sky the command-line flags ask for: `--sky MODEL` (see [`parse_sky_model`]),
-/// `--turbidity T` (Preetham, Hošek–Wilkie; > 0) and `--ground-albedo A` (Hošek–Wilkie;
-/// [0, 1]). `Ok(None)` when no flag is given. `--turbidity` / `--ground-albedo` without
-/// `--sky` are an error (the model they apply to must be explicit), as is a flag the model
-/// does not use. Errors name the flag.
+/// `--turbidity T` (Preetham, Hošek–Wilkie, physical; > 0) and `--albedo A` (the ground
+/// albedo of Hošek–Wilkie and physical; [0, 1]). `Ok(None)` when no flag is given.
+/// `--turbidity` / `--albedo` without `--sky` are an error here (a scene's own sky takes
+/// them through [`override_sky_from_flags`]), as is a flag the model does not use. Errors
+/// name the flag.
 pub fn sky_from_flags(
     model: Option<&str>,
     turbidity: Option<f32>,
     albedo: Option<f32>,
 ) -> Result<Option<SkyDesc>, String> {
-    let k = &SKY_FLAG_KEYS;
+    sky_from_flags_keyed(&SKY_FLAG_KEYS, model, turbidity, albedo)
+}
+
+/// [`sky_from_flags`] with the flags spelt as `k` says (e.g. `--ground-albedo` when the
+/// user typed that alias of `--albedo`), so errors name what was typed.
+pub fn sky_from_flags_keyed(
+    k: &SkyKeyNames,
+    model: Option<&str>,
+    turbidity: Option<f32>,
+    albedo: Option<f32>,
+) -> Result<Option<SkyDesc>, String> {
     let Some(spec) = model else {
         return match (turbidity, albedo) {
             (None, None) => Ok(None),
             (t, _) => {
                 let flag = if t.is_some() { k.turbidity } else { k.ground_albedo };
-                Err(format!("{flag}: needs --sky MODEL (e.g. --sky hosek-wilkie)"))
+                Err(format!(
+                    "{flag}: the scene has no sky to apply it to; add --sky MODEL (e.g. \
+                     --sky hosek-wilkie)"
+                ))
             }
         };
     };
@@ -124,6 +138,51 @@ pub fn sky_from_flags(
             format!("{}: {}", e.key, e.message)
         }
     })
+}
+
+/// `--turbidity T` / `--albedo A` without `--sky`: override those parameters of the
+/// scene's own sky `sky` (its model and other parameters kept). `Ok(None)` when neither
+/// flag is given. An error names the flag (as `k` spells it) when the value is out of range
+/// or the scene's sky model has no such parameter (turbidity: Preetham, Hošek–Wilkie,
+/// physical; ground albedo: Hošek–Wilkie, physical).
+pub fn override_sky_from_flags(
+    k: &SkyKeyNames,
+    sky: &SkyDesc,
+    turbidity: Option<f32>,
+    albedo: Option<f32>,
+) -> Result<Option<SkyDesc>, String> {
+    if turbidity.is_none() && albedo.is_none() {
+        return Ok(None);
+    }
+    let kind = SkyModelKind::of(&sky.model);
+    let p = SkyParams { model: Some(kind), turbidity, ground_albedo: albedo, ..SkyParams::default() };
+    let has = |flag: &str| -> Result<Option<SkyDesc>, String> {
+        let (what, models) = if flag == k.turbidity {
+            ("turbidity", "preetham, hosek-wilkie, physical")
+        } else {
+            ("ground albedo", "hosek-wilkie, physical")
+        };
+        Err(format!(
+            "{flag}: the scene's {} sky has no {what}; choose a model that has one with --sky \
+             ({models})",
+            kind.name()
+        ))
+    };
+    // Only the parameters themselves are checked: the scene's own model is kept, so the
+    // envmap/colour/Perez keys `build` needs are not at issue.
+    match kind {
+        SkyModelKind::Preetham | SkyModelKind::HosekWilkie | SkyModelKind::Physical => {}
+        _ => return has(if turbidity.is_some() { k.turbidity } else { k.ground_albedo }),
+    }
+    if kind == SkyModelKind::Preetham && albedo.is_some() {
+        return has(k.ground_albedo);
+    }
+    p.build(k).map_err(|e| format!("{}: {}", e.key, e.message))?;
+    Ok(Some(SkyDesc {
+        model: sky.model.clone(),
+        turbidity: turbidity.or(sky.turbidity),
+        ground_albedo: albedo.or(sky.ground_albedo),
+    }))
 }
 
 /// The sun the command-line flags ask for: `--sun-elevation E` (degrees, [−90, 90]),

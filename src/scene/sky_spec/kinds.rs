@@ -157,7 +157,7 @@ pub const SKY_EXTRAS_KEYS: SkyKeyNames = SkyKeyNames {
 pub const SKY_FLAG_KEYS: SkyKeyNames = SkyKeyNames {
     model: "--sky",
     turbidity: "--turbidity",
-    ground_albedo: "--ground-albedo",
+    ground_albedo: "--albedo",
     clearness: "--sky",
     brightness: "--sky",
     direct_normal: "--sky",

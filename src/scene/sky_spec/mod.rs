@@ -2,7 +2,7 @@
 //! produce a [`SkyDesc`](crate::scene::SkyDesc) /
 //! [`SunDesc`](crate::scene::SunDesc) — scene-file `[sky]` / `[sun]` tables
 //! (`scene_file`), glTF scene `extras` (Blender scene Custom Properties, `gltf`), and the
-//! command-line flags (`--sky`, `--turbidity`, `--ground-albedo`, `--sun-elevation`,
+//! command-line flags (`--sky`, `--turbidity`, `--albedo`, `--sun-elevation`,
 //! `--sun-azimuth`, `--no-sun`).
 //!
 //! Each syntax fills a [`SkyParams`] / [`SunParams`] ("what the user gave", every field
@@ -48,7 +48,9 @@ mod sky;
 mod sun;
 
 pub use extras::{ExtrasSky, sky_from_extras, stray_sky_keys};
-pub use flags::{parse_sky_model, sky_from_flags, sun_from_flags};
+pub use flags::{
+    override_sky_from_flags, parse_sky_model, sky_from_flags, sky_from_flags_keyed, sun_from_flags,
+};
 pub use kinds::{
     EXTRAS_SKY_KEYS, SKY_EXTRAS_KEYS, SKY_FLAG_KEYS, SKY_TOML_KEYS, SUN_EXTRAS_KEYS, SUN_FLAG_KEYS,
     SUN_TOML_KEYS, SkyError, SkyKeyNames, SkyModelKind, SunKeyNames,
