@@ -93,8 +93,13 @@ fn fogfield_fog_box_becomes_medium() {
         .sum();
     assert_eq!(s.triangle_count() + 12, in_file, "the fog box's 12 triangles are not drawn");
     assert!(
-        s.info.warnings.iter().any(|w| w.contains("fog_volume") && w.contains("medium")),
+        s.info.notes.iter().any(|w| w.contains("fog_volume") && w.contains("medium")),
         "note that the node became a medium: {:?}",
+        s.info.notes
+    );
+    assert!(
+        !s.info.warnings.iter().any(|w| w.contains("became a participating medium")),
+        "the expected conversion is a note, not a warning: {:?}",
         s.info.warnings
     );
     // The .glb export carries the same extras.

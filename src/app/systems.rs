@@ -198,7 +198,9 @@ pub fn build_sky(
             if settings.background.is_none() {
                 commands.insert_resource(Background(Vec3::from(rgb)));
             }
-            commands.insert_resource(SkyInfo(Some(format!("uniform sky {rgb:?} (film units)"))));
+            let [r, g, b] = rgb.map(|c| crate::scene::round_sig(c, 3));
+            let info = format!("uniform sky RGB ({r}, {g}, {b}) (film units)");
+            commands.insert_resource(SkyInfo(Some(info)));
             return;
         }
         SkyModelDesc::EnvMap { path, scale, rotation_deg } => {
@@ -245,7 +247,8 @@ pub fn build_sky(
         }
         Some(SunPosition::Direction(d)) => {
             params = params.with_sun_direction(Vec3::from(*d));
-            source = format!("direction {d:?}");
+            let [x, y, z] = d.map(|c| crate::scene::round_sig(c, 3));
+            source = format!("direction ({x}, {y}, {z})");
         }
         Some(SunPosition::Geographic {
             year,

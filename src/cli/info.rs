@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use brume::app::{
     ActiveCamera, BuildNotes, Effects, Geometry, LoadReport, Materials, RenderSettings,
 };
-use brume::scene::{LightKind, Projection};
+use brume::scene::{LightKind, round_sig};
 use clap::Args;
 
 use super::load::load;
@@ -80,10 +80,11 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
         if m.unlit {
             tags.push("unlit");
         }
+        let [r, g, b, alpha] = m.base_color.map(|c| round_sig(c, 3));
+        let alpha = if m.base_color[3] < 1.0 { format!(", alpha {alpha}") } else { String::new() };
         println!(
-            "  - {}: base {:?} metallic {} roughness {}{}{}",
+            "  - {}: base colour RGB ({r}, {g}, {b}){alpha}, metallic {}, roughness {}{}{}",
             m.name,
-            m.base_color,
             m.metallic,
             m.roughness,
             if tags.is_empty() { "" } else { "; " },
@@ -105,21 +106,16 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
                 outer_cone.to_degrees()
             ),
         };
-        println!("  - {}: {what}, colour {:?}", li.name, li.color);
+        let [r, g, b] = li.color.map(|c| round_sig(c, 3));
+        println!("  - {}: {what}, colour RGB ({r}, {g}, {b})", li.name);
     }
     println!("cameras: {}", l.cameras.len());
     for c in &l.cameras {
-        let what = match c.projection {
-            Projection::Perspective { yfov, aspect } => {
-                format!("perspective, yfov {:.2}°, aspect {:?}", yfov.to_degrees(), aspect)
-            }
-            Projection::Orthographic { xmag, ymag } => format!("orthographic, {xmag} x {ymag} m"),
-        };
-        println!("  - {}: {what}", c.name);
+        println!("  - {}: {}", c.name, c.projection.describe());
     }
     println!("media: {}", l.media.len());
     for m in &l.media {
-        println!("  - {}: {:?}, {:?}, {:?}", m.name, m.density, m.coefficients, m.phase);
+        println!("  - {m}");
     }
     let list = |v: &Vec<String>| if v.is_empty() { "none".to_string() } else { v.join(", ") };
     println!("extensions used (supported): {}", list(&i.extensions_supported));
@@ -130,14 +126,18 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     for line in emissive_units_report(i, &settings) {
         println!("emissive units: {line}");
     }
-    if let Some(b) = settings.background {
+    if let Some(bg) = settings.background {
+        let [r, g, b] = bg.map(|c| round_sig(c, 3));
         println!(
-            "background: {b:?} in {} units",
+            "background: RGB ({r}, {g}, {b}) in {} units",
             settings.background_units(&i.emissive_units).name()
         );
     }
     for w in &i.warnings {
         println!("warning: {w}");
+    }
+    for n in &i.notes {
+        println!("note: {n}");
     }
     let mut r = renderer_for(prepared, settings, options);
     r.prepare()?;

@@ -149,8 +149,10 @@ fn write_sky(
         SkyFormat::Exr => write_exr(path, w, h, image)?,
         SkyFormat::Png => write_png(path, w, h, &develop(image, Exposure::Auto, ToneMap::Aces))?,
         SkyFormat::Hdr => {
-            let pixels: Vec<image::Rgb<f32>> =
-                image.iter().map(|c| image::Rgb([c.x.max(0.0), c.y.max(0.0), c.z.max(0.0)])).collect();
+            let pixels: Vec<image::Rgb<f32>> = image
+                .iter()
+                .map(|c| image::Rgb([c.x.max(0.0), c.y.max(0.0), c.z.max(0.0)]))
+                .collect();
             let mut bytes = Vec::new();
             image::codecs::hdr::HdrEncoder::new(&mut bytes)
                 .encode(&pixels, w as usize, h as usize)

@@ -159,7 +159,10 @@ pub fn parse_fog_spec(spec: &str) -> Result<MediumDesc, String> {
         Some(v) => format!("--fog `{}={v}`: {}", e.key, e.message),
         // The key the message is about was not typed (a missing coefficient): quote the
         // spec as the user wrote it, not a key they never wrote.
-        None => format!("--fog `{}`: {}", spec.trim(), e.message),
+        None if e.message.contains(&format!("`{}`", e.key)) => {
+            format!("--fog `{}`: {}", spec.trim(), e.message)
+        }
+        None => format!("--fog `{}`: `{}`: {}", spec.trim(), e.key, e.message),
     })?;
     Ok(parts.into_desc(name, bounds))
 }

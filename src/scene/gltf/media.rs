@@ -116,7 +116,7 @@ impl Loader<'_> {
             ));
         }
         let kind = extras.get("participating_medium").and_then(|v| v.as_str()).unwrap_or("?");
-        self.scene.info.warnings.push(format!(
+        self.scene.info.notes.push(format!(
             "node \"{node_name}\" became a participating medium ({kind}, from its extras); \
              its mesh is the medium boundary and is not drawn"
         ));

@@ -34,7 +34,12 @@ pub fn parse_scene_str(text: &str) -> Result<SceneFile, K> {
             0 => map_de_error(text, &e),
             1 => {
                 let k = unknown.remove(0);
-                K::UnknownKey { key: k.key, line: k.line, column: k.column, suggestion: k.suggestion }
+                K::UnknownKey {
+                    key: k.key,
+                    line: k.line,
+                    column: k.column,
+                    suggestion: k.suggestion,
+                }
             }
             _ => K::UnknownKeys { keys: unknown },
         }

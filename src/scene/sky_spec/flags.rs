@@ -155,7 +155,8 @@ pub fn override_sky_from_flags(
         return Ok(None);
     }
     let kind = SkyModelKind::of(&sky.model);
-    let p = SkyParams { model: Some(kind), turbidity, ground_albedo: albedo, ..SkyParams::default() };
+    let p =
+        SkyParams { model: Some(kind), turbidity, ground_albedo: albedo, ..SkyParams::default() };
     let has = |flag: &str| -> Result<Option<SkyDesc>, String> {
         let (what, models) = if flag == k.turbidity {
             ("turbidity", "preetham, hosek-wilkie, physical")

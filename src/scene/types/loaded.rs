@@ -32,6 +32,9 @@ pub struct SceneInfo {
     pub extensions_unsupported: Vec<String>,
     /// Non-fatal problems (skipped primitives, undecodable textures, ...).
     pub warnings: Vec<String>,
+    /// Expected conversions worth knowing about, not problems (e.g. a glTF fog node that
+    /// became a participating medium).
+    pub notes: Vec<String>,
     /// glTF `scenes[i].extras` of the loaded scene (Blender scene Custom Properties).
     pub scene_extras: Option<serde_json::Value>,
     /// Per source file: the emission units its producer implies (Blender files: Blender).
@@ -188,6 +191,7 @@ impl LoadedScene {
         self.info.extensions_supported.extend(i.extensions_supported);
         self.info.extensions_unsupported.extend(i.extensions_unsupported);
         self.info.warnings.extend(i.warnings);
+        self.info.notes.extend(i.notes);
         if self.info.scene_extras.is_none() {
             self.info.scene_extras = i.scene_extras;
         }

@@ -7,10 +7,12 @@
 //! Layout: `meshes` has triangle meshes, analytic shapes, height maps and their
 //! placements; `materials` the materials, texture slots, UV transforms and emission units;
 //! `textures` the decoded textures; `lights` the punctual lights; `cameras` the cameras;
-//! `media` the participating-media descriptions; `sky` the sky and sun descriptions; and
+//! `media` the participating-media descriptions (`describe` their words-and-units
+//! `Display`); `sky` the sky and sun descriptions; and
 //! `loaded` the [`LoadedScene`] container with its diagnostics and merging.
 
 mod cameras;
+mod describe;
 mod lights;
 mod loaded;
 mod materials;
@@ -20,6 +22,7 @@ mod sky;
 mod textures;
 
 pub use cameras::{CameraDesc, Projection};
+pub use describe::round_sig;
 pub use lights::{Light, LightKind};
 pub use loaded::{FileFeatures, LoadedScene, SceneFormat, SceneInfo};
 pub use materials::{
