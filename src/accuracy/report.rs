@@ -63,6 +63,23 @@ fn pm(x: (f64, f64)) -> String {
     if x.1.is_finite() { format!("{:.3e} ± {:.1e}", x.0, x.1) } else { format!("{:.3e}", x.0) }
 }
 
+/// Seconds `a ± b` in fixed-point notation (`12.34 ± 0.05`, `0.000420 ± 0.000013`): at
+/// least two decimals, and three significant digits for times under 1 s; the standard
+/// error with the mean's decimals.
+pub fn seconds_pm(x: (f64, f64)) -> String {
+    let d = fixed_decimals(x.0);
+    if x.1.is_finite() { format!("{:.d$} ± {:.d$}", x.0, x.1) } else { format!("{:.d$}", x.0) }
+}
+
+/// Decimals that show `x` in fixed point with at least two decimals and three significant
+/// digits (at most 9 decimals).
+fn fixed_decimals(x: f64) -> usize {
+    if !(x.is_finite() && x > 0.0) {
+        return 2;
+    }
+    (2 - x.log10().floor() as i64).clamp(2, 9) as usize
+}
+
 /// The Markdown report.
 pub fn markdown(study: &Study, scene: &str) -> String {
     let b = &study.base;
@@ -89,9 +106,9 @@ pub fn markdown(study: &Study, scene: &str) -> String {
     if rf.spp > 0 {
         let _ = writeln!(
             s,
-            "Reference: rendered at {} spp in {:.2} s, its own estimated relative error {:.2e} (errors below about its square, {:.1e} in relMSE, are the reference's noise).\n",
+            "Reference: rendered at {} spp in {} s, its own estimated relative error {:.2e} (errors below about its square, {:.1e} in relMSE, are the reference's noise).\n",
             rf.spp,
-            rf.seconds,
+            format!("{:.*}", fixed_decimals(rf.seconds), rf.seconds),
             rf.error_estimate,
             rf.error_estimate * rf.error_estimate
         );
@@ -110,11 +127,12 @@ pub fn markdown(study: &Study, scene: &str) -> String {
     for r in &study.results {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.3e} | {} |",
+            "| {} | {}{} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.3e} | {} |",
             r.key,
             r.value,
+            if r.same_as.is_some() { " †" } else { "" },
             r.spp,
-            pm(r.seconds),
+            seconds_pm(r.seconds),
             pm(r.rel_mse),
             pm(r.rmse),
             pm(r.rel_bias),
@@ -122,6 +140,13 @@ pub fn markdown(study: &Study, scene: &str) -> String {
             r.error_estimate,
             r.efficiency(),
             r.bad_samples
+        );
+    }
+    if study.results.iter().any(|r| r.same_as.is_some()) {
+        let _ = writeln!(
+            s,
+            "\n† the same configuration as an earlier row (the base settings in another sweep): \
+             rendered once, so its numbers are that row's."
         );
     }
     let _ = writeln!(s, "\n![error vs time](accuracy.png)\n\n## Images\n");
@@ -155,4 +180,67 @@ pub fn write_study(study: &Study, dir: &Path, scene: &str, tone: ToneMap) -> Res
 
 fn write_text(path: &Path, text: &str) -> Result<(), Error> {
     crate::film::write_bytes(path, text.as_bytes()).map_err(Error::Output)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accuracy::study::ReferenceImage;
+    use crate::accuracy::sweep::SweepKey;
+
+    fn row(value: &str, seconds: (f64, f64), same_as: Option<usize>) -> SettingResult {
+        SettingResult {
+            key: SweepKey::Spp,
+            value: value.into(),
+            spp: 4,
+            seconds,
+            rel_mse: (1.5e-3, 2e-4),
+            rmse: (0.01, 0.001),
+            rel_bias: (1e-4, 1e-4),
+            error_estimate: 0.04,
+            bad_samples: 0,
+            image: Vec::new(),
+            same_as,
+        }
+    }
+
+    #[test]
+    fn report_gives_seconds_in_fixed_point() {
+        let study = Study {
+            width: 4,
+            height: 4,
+            base: crate::app::RenderSettings::default(),
+            reference: ReferenceImage {
+                linear: Vec::new(),
+                error_estimate: 0.01,
+                spp: 64,
+                seconds: 0.000_731,
+            },
+            repeats: 2,
+            results: vec![
+                row("1", (0.000_123_4, 0.000_011), None),
+                row("4", (12.3456, 0.5), None),
+                row("16", (1234.5, 3.0), None),
+                row("16", (1234.5, 3.0), Some(2)),
+            ],
+            renders: 6,
+        };
+        let md = markdown(&study, "test");
+        let times: Vec<String> = md
+            .lines()
+            .filter(|l| l.starts_with("| spp |"))
+            .map(|l| l.split('|').nth(4).unwrap_or_default().trim().to_string())
+            .collect();
+        assert_eq!(
+            times,
+            ["0.000123 ± 0.000011", "12.35 ± 0.50", "1234.50 ± 3.00", "1234.50 ± 3.00"],
+            "{md}"
+        );
+        for t in &times {
+            assert!(!t.contains("e-") && !t.contains("e+") && !t.contains('e'), "{t}");
+        }
+        assert!(md.contains("in 0.000731 s"), "reference time in fixed point: {md}");
+        assert!(md.contains("| 16 † |"), "the reused row is marked: {md}");
+        assert_eq!(seconds_pm((0.5, f64::NAN)), "0.500");
+    }
 }

@@ -76,6 +76,10 @@ pub struct SettingResult {
     pub bad_samples: u64,
     /// The first repeat's image (linear Rec. 709).
     pub image: Vec<Vec3>,
+    /// Index (in [`Study::results`]) of an earlier setting with the same configuration
+    /// whose renders this one reuses, e.g. the base settings swept by several keys; `None`
+    /// when this setting was rendered itself.
+    pub same_as: Option<usize>,
 }
 
 impl SettingResult {
@@ -105,6 +109,9 @@ pub struct Study {
     pub repeats: u32,
     /// Results, in sweep order.
     pub results: Vec<SettingResult>,
+    /// Renders made for the results (the reference not counted): `repeats` per distinct
+    /// configuration, since a configuration that several sweeps share is rendered once.
+    pub renders: u32,
 }
 
 /// One render of `scene` with `settings`: (linear image, Render-stage seconds, error
@@ -183,12 +190,35 @@ pub fn run_study(
         }
     };
     let ref_y = luminance_image(&reference.linear);
-    let mut results = Vec::new();
+    let mut results: Vec<SettingResult> = Vec::new();
+    // Configurations rendered so far (fingerprint, index of their result).
+    let mut rendered: Vec<(String, usize)> = Vec::new();
+    let mut renders = 0;
     for sweep in sweeps {
         for value in &sweep.values {
             let mut settings = base.settings.clone();
             let mut scene = base.scene.clone();
             sweep.key.apply(value, &mut settings, &mut scene).map_err(Error::Settings)?;
+            let print = configuration(&settings, &scene);
+            if let Some(&(_, i)) = rendered.iter().find(|(p, _)| *p == print) {
+                // Same configuration (typically the base settings in a second sweep): the
+                // same renders, so timing noise cannot give it two efficiencies.
+                let first = &results[i];
+                progress(&format!(
+                    "{}={value}: same configuration as {}={}, not rendered again",
+                    sweep.key, first.key, first.value
+                ));
+                let again = SettingResult {
+                    key: sweep.key,
+                    value: value.clone(),
+                    same_as: Some(i),
+                    ..first.clone()
+                };
+                results.push(again);
+                continue;
+            }
+            rendered.push((print, results.len()));
+            renders += repeats;
             let (mut secs, mut ms, mut estimates) = (Vec::new(), Vec::<Metrics>::new(), Vec::new());
             let mut bad = 0;
             let mut image = Vec::new();
@@ -217,8 +247,75 @@ pub fn run_study(
                 error_estimate: estimates.iter().sum::<f64>() / estimates.len() as f64,
                 bad_samples: bad,
                 image,
+                same_as: None,
             });
         }
     }
-    Ok(Study { width: w, height: h, base: base.settings.clone(), reference, repeats, results })
+    Ok(Study {
+        width: w,
+        height: h,
+        base: base.settings.clone(),
+        reference,
+        repeats,
+        results,
+        renders,
+    })
+}
+
+/// What a sweep value can change ([`SweepKey::apply`]: the settings and the sky), as text:
+/// two settings with equal fingerprints render the same images. `Debug` prints floats
+/// exactly (shortest round-trip form), so equal text means equal values.
+fn configuration(settings: &RenderSettings, scene: &LoadedScene) -> String {
+    format!("{settings:?}\n{:?}\n{:?}", scene.sky, scene.sun)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{SkyDesc, SkyModelDesc};
+
+    #[test]
+    fn the_base_configuration_is_rendered_once() {
+        // A uniform sky alone: every pixel sees it, so the renders are tiny and non-black.
+        let scene = LoadedScene {
+            sky: Some(SkyDesc {
+                model: SkyModelDesc::Uniform([0.5, 0.5, 0.5]),
+                turbidity: None,
+                ground_albedo: None,
+            }),
+            ..Default::default()
+        };
+        let settings =
+            RenderSettings { width: 4, height: 4, spp: 4, max_depth: 8, ..Default::default() };
+        let base = StudyBase { scene, settings, camera: None, fit_media: Vec::new() };
+        let sweeps: Vec<Sweep> = ["spp=1,4", "max_depth=2,8", "light_sampler=bvh,power"]
+            .iter()
+            .map(|s| s.parse().expect("sweep parses"))
+            .collect();
+        let mut lines = Vec::new();
+        let study = run_study(&base, &Reference::Render { spp: 8 }, &sweeps, 2, |l| {
+            lines.push(l.to_string())
+        })
+        .expect("study runs");
+        assert_eq!(study.results.len(), 6, "six settings");
+        // spp=4, max_depth=8 and light_sampler=bvh are all the base: 4 distinct
+        // configurations, two repeats each.
+        assert_eq!(study.renders, 8, "renders: {lines:?}");
+        let renders = lines.iter().filter(|l| l.contains("repeat")).count();
+        assert_eq!(renders, 8, "progress lines of renders: {lines:?}");
+        let at = |k: SweepKey, v: &str| {
+            study.results.iter().position(|r| r.key == k && r.value == v).expect("row")
+        };
+        let first = at(SweepKey::Spp, "4");
+        let rows = [first, at(SweepKey::MaxDepth, "8"), at(SweepKey::LightSampler, "bvh")];
+        assert_eq!(study.results[first].same_as, None, "rendered the first time");
+        for &i in &rows[1..] {
+            let (a, b) = (&study.results[first], &study.results[i]);
+            assert_eq!(b.same_as, Some(first), "reuses the first base row");
+            assert_eq!(b.seconds.0.to_bits(), a.seconds.0.to_bits(), "one time for the base");
+            assert_eq!(b.efficiency().to_bits(), a.efficiency().to_bits(), "one efficiency");
+            assert_eq!(b.image, a.image, "the same image");
+        }
+        assert_eq!(study.results[at(SweepKey::Spp, "1")].same_as, None, "others rendered");
+    }
 }

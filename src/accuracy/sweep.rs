@@ -57,7 +57,14 @@ impl SweepKey {
         }
     }
 
-    /// Apply `value` of this key to a render's settings and scene.
+    /// Whether the key's values are categories (sky models, estimators, light samplers)
+    /// rather than points on a scale: the plot draws them as separate points, not a curve.
+    pub fn is_categorical(self) -> bool {
+        matches!(self, SweepKey::Sky | SweepKey::MediaEstimator | SweepKey::LightSampler)
+    }
+
+    /// Apply `value` of this key to a render's settings and scene. Only the settings and
+    /// the scene's sky are changed (the study tells identical configurations apart by them).
     pub fn apply(
         self,
         value: &str,
