@@ -189,6 +189,12 @@ fn turbidity_and_albedo_adjust_the_scene_sky_without_sky_flag() {
     let err = failed(&tiny_render(toml.to_str().unwrap(), &d, &["--turbidity", "3"]));
     assert!(err.starts_with("error: --turbidity: "), "{err}");
     assert!(err.contains("uniform sky has no turbidity"), "{err}");
+    // With --envmap the map is the sky: the flag is refused, not silently dropped.
+    let map = d.join("map.exr");
+    assert!(brume(&["sky", "--width", "8", "-o", map.to_str().unwrap()]).status.success());
+    let err =
+        failed(&tiny_render(&scene, &d, &["--envmap", map.to_str().unwrap(), "--albedo", "0.5"]));
+    assert!(err.starts_with("error: --albedo: the --envmap sky has no ground albedo"), "{err}");
 }
 
 #[test]

@@ -311,6 +311,17 @@ fn apply_sky_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), brume
         ..scene::sky_spec::SKY_FLAG_KEYS
     };
     let albedo = a.albedo.or(a.ground_albedo);
+    if a.sky.is_none() && a.envmap.is_some() && (a.turbidity.is_some() || albedo.is_some()) {
+        let (flag, what) = if a.turbidity.is_some() {
+            (keys.turbidity, "turbidity")
+        } else {
+            (keys.ground_albedo, "ground albedo")
+        };
+        return Err(bad(format!(
+            "{flag}: the --envmap sky has no {what} (it applies to an analytic sky: --sky \
+             hosek-wilkie, preetham or physical)"
+        )));
+    }
     match (&a.sky, &loaded.sky) {
         // Without --sky, --turbidity and --albedo adjust the scene's own sky.
         (None, Some(own)) => {
