@@ -50,31 +50,11 @@ use prims::PrimBvh;
 use crate::geometry::{
     Cuboid, Disc, HeightField, Plane, Ray, RigidFrame, Shape, ShearedRay, Sphere,
 };
+pub use crate::scene::Instancing;
 use crate::scene::{MeshData, ShapeInstance, ShapeKind};
 
 /// [`SurfaceHit::inst`] of a primitive of the world set (not instanced).
 pub const NO_INSTANCE: u32 = u32::MAX;
-
-/// Whether shared meshes become instances of one stored copy.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Instancing {
-    /// Every mesh placed at least twice is stored once and instanced.
-    #[default]
-    On,
-    /// Every placement is flattened into world space (one BVH over all copies).
-    Off,
-}
-
-impl std::str::FromStr for Instancing {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "on" => Ok(Self::On),
-            "off" => Ok(Self::Off),
-            _ => Err(format!("instancing must be on or off (got '{s}')")),
-        }
-    }
-}
 
 /// What a primitive is.
 #[derive(Clone, Copy, Debug)]

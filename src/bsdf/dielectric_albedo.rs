@@ -26,7 +26,7 @@ use std::sync::LazyLock;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-use super::dielectric::DielectricBsdf;
+use super::dielectric_lobe::DielectricBsdf;
 use crate::spectral::SampledSpectrum;
 
 const N_MU: usize = 12;

@@ -11,6 +11,7 @@
 
 mod dielectric;
 pub mod dielectric_albedo;
+mod dielectric_lobe;
 mod diffuse;
 pub mod fresnel;
 pub mod ggx_albedo;
@@ -21,7 +22,7 @@ use glam::{Vec2, Vec3};
 
 use crate::spectral::SampledSpectrum;
 
-pub use dielectric::{DielectricBsdf, SMOOTH_ALPHA};
+pub use dielectric_lobe::{DielectricBsdf, SMOOTH_ALPHA};
 pub use diffuse::DiffuseBsdf;
 pub use fresnel::{f0_from_ior, fresnel_dielectric, fresnel_schlick, fresnel_schlick_scalar};
 pub use metal_rough::MetalRoughBsdf;

@@ -11,6 +11,7 @@ mod compare;
 mod info;
 mod load;
 mod render;
+mod render_args;
 mod settings;
 mod sky;
 mod stats;

@@ -7,7 +7,7 @@ use brume::scene::{self, Projection};
 use glam::Vec3;
 
 use super::load::{Prepared, parse_aperture, parse_duration, parse_rgb};
-use super::render::RenderArgs;
+use super::render_args::RenderArgs;
 
 /// Settings: defaults ← scene file `[render]` ← command-line flags.
 pub(super) fn settings_for(

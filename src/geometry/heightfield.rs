@@ -15,7 +15,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::shape::{RigidFrame, ShapeHit, ShapeSurface};
+use super::frame::{RigidFrame, ShapeHit, ShapeSurface};
 use super::triangle::{ShearedRay, barycentric_point_error};
 
 /// One level of the min/max quadtree: `w × h` nodes, each the (min, max) height of the
@@ -162,7 +162,7 @@ impl HeightField {
         let (lo, hi) = self.local_bounds();
         let Some(f) = self.frame else { return (lo, hi) };
         let (mut a, mut b) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for corner in super::shape::box_corners(lo, hi) {
+        for corner in super::frame::box_corners(lo, hi) {
             let (p, err) = f.to_world_point(corner);
             a = a.min(p - err);
             b = b.max(p + err);

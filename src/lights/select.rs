@@ -11,52 +11,12 @@
 //! Every strategy has a `pmf(context, light)` that returns exactly the probability its
 //! `select` used, so MIS weights of emitters found by BSDF sampling stay exact.
 
-use std::fmt;
-
 use glam::Vec3;
 
 use super::bounds::LightBounds;
 use super::bvh::LightBvh;
 use crate::sampling::Distribution1D;
-
-/// Which light-selection strategy next-event estimation uses (`--light-sampler`, scene
-/// file `[render] light_sampler`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum LightSampler {
-    /// Light BVH for bounded lights, irradiance-weighted infinite lights (default).
-    #[default]
-    Bvh,
-    /// In proportion to power, independent of the shading point.
-    Power,
-    /// Uniformly.
-    Uniform,
-}
-
-impl LightSampler {
-    /// Every strategy, in the order of the CLI help.
-    pub const ALL: [LightSampler; 3] =
-        [LightSampler::Bvh, LightSampler::Power, LightSampler::Uniform];
-
-    /// The name the CLI and scene files use.
-    pub fn name(self) -> &'static str {
-        match self {
-            LightSampler::Bvh => "bvh",
-            LightSampler::Power => "power",
-            LightSampler::Uniform => "uniform",
-        }
-    }
-
-    /// Parse a name ([`LightSampler::name`]).
-    pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == s)
-    }
-}
-
-impl fmt::Display for LightSampler {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use crate::scene::LightSampler;
 
 /// Where a light is being chosen for: a surface point (position, normal) or a medium
 /// point (position only).

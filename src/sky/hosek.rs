@@ -21,7 +21,7 @@
 //!
 //! Validity and the rules applied here: turbidity clamped to [1, 10], albedo to [0, 1] (the
 //! flag [`HosekWilkieSky::clamped`] records a change); sun elevation clamped to [0°, 90°], a
-//! sun below the horizon gives the horizon-sun sky times [`super::model::twilight_factor`];
+//! sun below the horizon gives the horizon-sun sky times [`super::twilight_factor`];
 //! radiance clamped to ≥ 0 and finite; directions below the horizon return 0.
 
 use std::f32::consts::FRAC_PI_2;
@@ -29,7 +29,7 @@ use std::f32::consts::FRAC_PI_2;
 use glam::Vec3;
 
 use super::data::{HOSEK, HOSEK_BANDS, HW_PARAMS, HW_SOLAR_SEGMENTS};
-use super::model::twilight_factor;
+use super::solar::twilight_factor;
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
 /// Lowest wavelength of the Hošek–Wilkie dataset, nm.

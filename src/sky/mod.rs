@@ -37,7 +37,9 @@ pub mod latlong;
 pub mod model;
 pub mod perez;
 pub mod preetham;
+mod solar;
 pub mod sun;
+mod sun_position;
 pub mod table;
 
 pub use atmosphere::{Atmosphere, PhysicalSky, PhysicalSunSpectrum};

@@ -22,7 +22,7 @@
 
 use glam::Vec3;
 
-use super::atmosphere::sky::eval_atmosphere_bands;
+use super::atmosphere::bands::eval_atmosphere_bands;
 use super::atmosphere::{ATMOSPHERE_BANDS, Atmosphere, PhysicalSky};
 use super::data::HOSEK_BANDS;
 use super::hosek::{HosekSunSpectrum, HosekWilkieSky, eval_bands};
@@ -33,23 +33,7 @@ use super::sun::{
 };
 use crate::spectral::{CIE_Y_INTEGRAL, SampledSpectrum, SampledWavelengths, cie, d65};
 
-/// Sun depression (degrees below the horizon) at which the sky becomes black.
-pub const NIGHT_ELEVATION_DEG: f32 = -18.0;
-
-/// Sky brightness multiplier for a sun at `sun_elevation_rad` (radians): 1 for e ≥ 0,
-/// `10^(e_deg/2)` for −18° < e < 0, 0 for e ≤ −18° or NaN. Continuous at 0; the jump at −18°
-/// is 10⁻⁹ of daylight.
-#[inline]
-pub fn twilight_factor(sun_elevation_rad: f32) -> f32 {
-    let e = sun_elevation_rad.to_degrees();
-    if e >= 0.0 {
-        1.0
-    } else if e > NIGHT_ELEVATION_DEG {
-        10f32.powf(e * 0.5)
-    } else {
-        0.0
-    }
-}
+pub use super::solar::{NIGHT_ELEVATION_DEG, twilight_factor};
 
 /// Maximum number of spectral channels of any [`SpectralBasis`] (the physical sky's 16
 /// bands; 64 B per direction, so the sky table's per-lookup interpolation stays cheap).

@@ -27,7 +27,7 @@
 //! to [0.01, 0.6]; as in Radiance, Δ ≥ 0.2 is used for the coefficients when 1.065 < ε < 2.8;
 //! the solar zenith used by the coefficients and the air mass is capped at 87° (Radiance);
 //! negative or zero irradiances give a black sky; lv is clamped to ≥ 0; for a sun below the
-//! horizon the sky is multiplied by [`super::model::twilight_factor`]; below the horizon the
+//! horizon the sky is multiplied by [`super::twilight_factor`]; below the horizon the
 //! radiance is 0.
 
 use std::f64::consts::PI;
@@ -35,7 +35,7 @@ use std::f64::consts::PI;
 use glam::Vec3;
 
 use super::data::PEREZ;
-use super::model::twilight_factor;
+use super::solar::twilight_factor;
 use crate::spectral::{CIE_Y_INTEGRAL, SampledSpectrum, SampledWavelengths, d65};
 
 /// Solar constant used for I0, W/m² (Perez et al. 1990, as in Radiance `gendaylit`).

@@ -22,7 +22,7 @@
 //! §4.1: F turns negative near the zenith for T < 1.64):
 //! - turbidity is clamped to [1.7, 10] and [`PreethamSky::clamped`] is set when it was moved;
 //! - the sun zenith angle is clamped to [0°, 90°]; for a sun below the horizon the sky is the
-//!   horizon-sun sky times [`super::model::twilight_factor`];
+//!   horizon-sun sky times [`super::twilight_factor`];
 //! - luminance and every spectral value are clamped to ≥ 0 (never negative, never NaN);
 //! - directions below the horizon return 0 (the ground is scene geometry, see `model.rs`).
 
@@ -32,7 +32,7 @@ use std::sync::LazyLock;
 use glam::Vec3;
 
 use super::data::{PREETHAM, daylight_basis, lerp_table};
-use super::model::twilight_factor;
+use super::solar::twilight_factor;
 use crate::spectral::{SampledSpectrum, SampledWavelengths, cie};
 
 /// Lowest turbidity accepted by the Preetham model (below ≈ 1.64 F goes negative).

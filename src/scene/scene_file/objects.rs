@@ -251,34 +251,3 @@ pub(super) fn validate_object(i: usize, o: &ObjectSection) -> Result<(), K> {
     }
     Ok(())
 }
-
-#[cfg(test)]
-mod tests {
-    use super::super::parse_scene_str;
-    use super::*;
-
-    #[test]
-    fn analytic_object_keys_are_checked() {
-        let ok = "[[object]]\nkind = \"sphere\"\nradius = 0.5\nscale = 2\n\n[[object]]\nkind = \"plane\"\n\n[[object]]\nkind = \"disc\"\nradius = 1\nscale = [2, 1, 2]\n";
-        assert!(parse_scene_str(ok).is_ok(), "{:?}", parse_scene_str(ok).err());
-        let bad = |text: &str, want: &str| {
-            let e = parse_scene_str(text).err();
-            assert!(
-                matches!(&e, Some(K::InvalidValue { key, .. }) if key == want),
-                "{text:?}: expected an error on {want}, got {e:?}"
-            );
-        };
-        bad("[[object]]\nkind = \"sphere\"\nscale = [1, 2, 1]\n", "object[0].scale");
-        bad("[[object]]\nkind = \"disc\"\nscale = [1, 1, 3]\n", "object[0].scale");
-        bad("[[object]]\nkind = \"sphere\"\nradius = 0\n", "object[0].radius");
-        bad("[[object]]\nkind = \"box\"\nradius = 1\n", "object[0].radius");
-        bad("[[object]]\nkind = \"sphere\"\nsize = [1, 1, 1]\n", "object[0].size");
-        bad("[[object]]\nkind = \"heightfield\"\nsize = [1, 1]\n", "object[0].path");
-        bad("[[object]]\nkind = \"heightfield\"\npath = \"x.hgt\"\n", "object[0].size");
-        bad(
-            "[[object]]\nkind = \"heightfield\"\npath = \"x.hgt\"\nsize = [1, 1]\nheight_scale = -1\n",
-            "object[0].height_scale",
-        );
-        bad("[[object]]\nkind = \"plane\"\npath = \"x.hgt\"\n", "object[0].path");
-    }
-}

@@ -86,11 +86,11 @@ pub(super) fn validate_render(r: &RenderSection) -> Result<(), K> {
             .map_err(|m| K::InvalidValue { key: "render.emissive_units".into(), message: m })?;
     }
     if let Some(i) = &r.instancing {
-        i.parse::<crate::accel::Instancing>()
+        i.parse::<crate::scene::Instancing>()
             .map_err(|m| K::InvalidValue { key: "render.instancing".into(), message: m })?;
     }
     if let Some(v) = &r.light_sampler {
-        if crate::lights::LightSampler::from_name(v.trim()).is_none() {
+        if crate::scene::LightSampler::from_name(v.trim()).is_none() {
             return Err(K::InvalidValue {
                 key: "render.light_sampler".into(),
                 message: format!("`{v}` is not a light sampler (expected bvh, power or uniform)"),

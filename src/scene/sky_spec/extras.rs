@@ -215,6 +215,13 @@ mod tests {
     use super::*;
 
     #[test]
+    fn extras_cannot_name_an_envmap() {
+        // glTF extras cannot resolve a map path: a clear error instead.
+        let extras = serde_json::json!({ "sky_model": "envmap", "sky_envmap": "x.exr" });
+        assert_eq!(sky_from_extras(&extras).err().map(|e| e.key), Some("sky_model".into()));
+    }
+
+    #[test]
     fn extras_direction_wins_and_warns() {
         let v = serde_json::json!({
             "sky_model": "hosek", "sun_direction_yup": [0.0, 1.0, 0.0], "sun_elevation_deg": 30.0,

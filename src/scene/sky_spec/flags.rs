@@ -152,3 +152,18 @@ pub fn sun_from_flags(
         SunParams { elevation_deg, azimuth_deg, enabled: Some(!no_sun), ..SunParams::default() };
     p.build(k).map(Some).map_err(|e| format!("{}: {}", e.key, e.message))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn envmap_flag_names_a_file() {
+        // --sky envmap:FILE: the flag form of the scene file's `model = "envmap"`.
+        assert_eq!(
+            parse_sky_model("envmap:a.hdr"),
+            Ok(SkyModelDesc::EnvMap { path: "a.hdr".into(), scale: 1.0, rotation_deg: 0.0 })
+        );
+        assert!(parse_sky_model("envmap").is_err(), "envmap needs a file");
+    }
+}

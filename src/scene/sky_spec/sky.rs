@@ -205,7 +205,7 @@ impl SkyParams {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::sky_spec::{SKY_TOML_KEYS, parse_sky_model, sky_from_extras};
+    use crate::scene::sky_spec::SKY_TOML_KEYS;
 
     #[test]
     fn envmap_rules() {
@@ -233,15 +233,6 @@ mod tests {
         );
         let pr = SkyParams { model: Some(SkyModelKind::Preetham), ..Default::default() };
         assert_eq!(err(SkyParams { path: Some("x.exr".into()), ..pr }), Some("path".into()));
-        // glTF extras cannot resolve a map path: a clear error instead.
-        let extras = serde_json::json!({ "sky_model": "envmap", "sky_envmap": "x.exr" });
-        assert_eq!(sky_from_extras(&extras).err().map(|e| e.key), Some("sky_model".into()));
-        // --sky envmap:FILE is the flag form of the same.
-        assert_eq!(
-            parse_sky_model("envmap:a.hdr"),
-            Ok(SkyModelDesc::EnvMap { path: "a.hdr".into(), scale: 1.0, rotation_deg: 0.0 })
-        );
-        assert!(parse_sky_model("envmap").is_err(), "envmap needs a file");
     }
 
     #[test]

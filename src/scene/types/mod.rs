@@ -16,6 +16,7 @@ mod loaded;
 mod materials;
 mod media;
 mod meshes;
+mod render;
 mod sky;
 mod textures;
 
@@ -28,5 +29,6 @@ pub use materials::{
 };
 pub use media::{BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc, SpectrumDesc};
 pub use meshes::{HeightMap, MeshData, MeshInstance, ShapeInstance, ShapeKind};
+pub use render::{Instancing, LightSampler};
 pub use sky::{SkyDesc, SkyModelDesc, SunDesc, SunPosition};
 pub use textures::{Filter, Texels, Texture, Wrap};

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use glam::DVec3;
 
-use super::sky::ATMOSPHERE_BANDS;
+use super::bands::ATMOSPHERE_BANDS;
 use super::{Atmosphere, Coefficients};
 
 /// Transmittance-table nodes in μ (Hillaire 2020 / Bruneton 2017 size).

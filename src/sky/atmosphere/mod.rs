@@ -40,6 +40,7 @@
 //! Geometry: the planet centre is at the origin; the observer sits at
 //! `(0, bottom + altitude, 0)`, so the local up is +Y and directions are brume's.
 
+pub mod bands;
 pub mod lut;
 pub mod reference;
 pub mod sky;

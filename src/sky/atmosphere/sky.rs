@@ -24,50 +24,16 @@ use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 
+use super::bands::band_position;
+pub use super::bands::{ATMOSPHERE_BAND_NM, ATMOSPHERE_BANDS};
 use super::lut::{MultipleScatteringLut, TransmittanceLut, step_integral};
 use super::spectra::{FIRST_NM, NODES, STEP_NM, solar_irradiance};
 use super::{Atmosphere, Coefficients};
 use crate::media::{draine, rayleigh};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
 
-/// Number of band wavelengths of the physical sky.
-pub const ATMOSPHERE_BANDS: usize = 16;
-/// First and last band wavelengths, nm.
-const BAND_FIRST_NM: f32 = 360.0;
-const BAND_LAST_NM: f32 = 830.0;
-/// Band wavelengths, nm: 360 + k·470/15.
-pub const ATMOSPHERE_BAND_NM: [f32; ATMOSPHERE_BANDS] = {
-    let mut a = [0.0f32; ATMOSPHERE_BANDS];
-    let mut k = 0;
-    while k < ATMOSPHERE_BANDS {
-        a[k] = BAND_FIRST_NM
-            + (BAND_LAST_NM - BAND_FIRST_NM) * k as f32 / (ATMOSPHERE_BANDS - 1) as f32;
-        k += 1;
-    }
-    a
-};
-
 /// Ray-march steps per view direction.
 pub const VIEW_STEPS: usize = 64;
-
-/// Hat-function position of `lambda_nm` among the bands: `(b0, b1, t)` with
-/// `value = (1 − t)·v[b0] + t·v[b1]`; clamped to the end bands (NaN → band 0).
-#[inline]
-pub(crate) fn band_position(lambda_nm: f32) -> (usize, usize, f32) {
-    let x = ((lambda_nm - BAND_FIRST_NM) / (BAND_LAST_NM - BAND_FIRST_NM)
-        * (ATMOSPHERE_BANDS - 1) as f32)
-        .clamp(0.0, (ATMOSPHERE_BANDS - 1) as f32);
-    let x = if x.is_nan() { 0.0 } else { x };
-    let b0 = (x as usize).min(ATMOSPHERE_BANDS - 2);
-    (b0, b0 + 1, x - b0 as f32)
-}
-
-/// Evaluate band values `v` at `lambda_nm` by linear interpolation between band wavelengths.
-#[inline]
-pub(crate) fn eval_atmosphere_bands(v: &[f32], lambda_nm: f32) -> f32 {
-    let (b0, b1, t) = band_position(lambda_nm);
-    v[b0] * (1.0 - t) + v[b1] * t
-}
 
 /// The physical sky for one sun direction (see the module docs). Cheap to clone (the tables
 /// are shared).
@@ -258,7 +224,7 @@ impl PhysicalSunSpectrum {
             (solar_irradiance(l) * atm.transmittance_to_top(p, d, l, 400)) as f32
         });
         let dia = if angular_diameter_rad.is_nan() {
-            crate::sky::SUN_ANGULAR_DIAMETER_DEG.to_radians()
+            crate::sky::solar::SUN_ANGULAR_DIAMETER_DEG.to_radians()
         } else {
             angular_diameter_rad.clamp(1e-5, 0.35)
         };
@@ -309,18 +275,6 @@ impl PhysicalSunSpectrum {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn bands_span_the_visible_range() {
-        assert_eq!(ATMOSPHERE_BAND_NM[0], 360.0);
-        assert!((ATMOSPHERE_BAND_NM[ATMOSPHERE_BANDS - 1] - 830.0).abs() < 1e-3);
-        let v: Vec<f32> = (0..ATMOSPHERE_BANDS).map(|b| b as f32).collect();
-        // Hat functions reproduce a linear function exactly (f32 rounding: 1e-4).
-        for l in [360.0f32, 401.7, 555.5, 829.9, 830.0] {
-            let want = (l - 360.0) / 470.0 * 15.0;
-            assert!((eval_atmosphere_bands(&v, l) - want).abs() < 1e-4, "{l}");
-        }
-    }
 
     #[test]
     fn view_march_has_converged() {
