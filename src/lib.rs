@@ -12,12 +12,14 @@
 //!                                                     camera, Effects, film
 //!       Render × passes  (integrator/)                spectral path tracing → CIE XYZ film
 //!       Develop  (film/)                              XYZ → Rec.709, exposure, tone map, sRGB
-//!       Output   (film/output)                        EXR (linear), PNG (display), atomically
+//!       Output   (io/)                                EXR (linear), PNG (display), atomically
 //! ```
 //!
 //! Domain modules ([`spectral`], [`sampling`], [`bsdf`], [`geometry`], [`accel`],
 //! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`]. The
-//! accuracy-versus-time study behind `brume accuracy` is [`accuracy`].
+//! accuracy-versus-time study behind `brume accuracy` is `accuracy` (the default-on cargo
+//! feature `accuracy`; `default-features = false` leaves it and `plotters` out). The layer
+//! order the modules import along is `docs/architecture.md`.
 //!
 //! Plugging in a custom system (here, a Develop post-process that halves the image):
 //!
@@ -41,6 +43,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+#[cfg(feature = "accuracy")]
 pub mod accuracy;
 pub mod app;
 pub mod bsdf;
@@ -48,6 +51,7 @@ pub mod camera;
 pub mod film;
 pub mod geometry;
 pub mod integrator;
+pub mod io;
 pub mod lights;
 pub mod material;
 pub mod math;
@@ -65,7 +69,7 @@ pub enum Error {
     Scene(#[from] scene::SceneError),
     /// An output file could not be written.
     #[error("{0}")]
-    Output(#[from] film::OutputError),
+    Output(#[from] io::OutputError),
     /// Invalid settings.
     #[error("{0}")]
     Settings(String),

@@ -1,6 +1,7 @@
 //! The accuracy study on a tiny interreflecting room (tests/fixtures/accuracy/room.toml):
 //! the error falls at the Monte Carlo rate 1/√spp, a biased setting (max_depth 2: no
 //! interreflection) plateaus, and the study writes its CSV, report and plot.
+#![cfg(feature = "accuracy")]
 
 use std::path::Path;
 

@@ -1,5 +1,6 @@
 //! The film: per-pixel CIE XYZ accumulation with error estimates, development into a
-//! displayable 8-bit image (exposure → tone map → sRGB OETF), and atomic EXR/PNG output.
+//! displayable 8-bit image (exposure → tone map → sRGB OETF), and atomic EXR/PNG output
+//! (the files themselves are [`crate::io`], re-exported here).
 //! No ECS types; the application wraps [`Film`] in a resource.
 //!
 //! Data flow: `Film::pixels_mut` (rayon rows) ← `Pixel::add_sample(xyz)` →
@@ -8,8 +9,7 @@
 mod develop;
 #[allow(clippy::module_inception)]
 mod film;
-mod output;
 
+pub use crate::io::{OutputError, read_exr, write_bytes, write_exr, write_png};
 pub use develop::{Exposure, ParseToneMapError, ToneMap, develop, exposure_scale, srgb_oetf};
 pub use film::{Film, FilmError, NEGATIVE_TOLERANCE, Pixel};
-pub use output::{OutputError, read_exr, write_bytes, write_exr, write_png};

@@ -132,9 +132,9 @@ pub fn load_envmap_image(path: &Path) -> Result<EnvMapImage, EnvMapError> {
     let file = std::fs::File::open(path).map_err(|e| err(path, EnvMapErrorKind::Io(e)))?;
     let (width, height, rgb) = if ext == "exr" {
         drop(file);
-        let (w, h, px) = crate::film::read_exr(path).map_err(|e| {
+        let (w, h, px) = crate::io::read_exr(path).map_err(|e| {
             let msg = match e {
-                crate::film::OutputError::Exr { source, .. } => source.to_string(),
+                crate::io::OutputError::Exr { source, .. } => source.to_string(),
                 other => other.to_string(),
             };
             err(path, EnvMapErrorKind::Decode(msg))

@@ -1,6 +1,7 @@
 //! Image files: float32 RGB OpenEXR (linear Rec. 709, the film's physical output) and 8-bit
-//! sRGB PNG (the developed image), both written atomically, plus an EXR reader for tests,
-//! accuracy studies and reference images (e.g. Mitsuba renders).
+//! sRGB PNG (the developed image), both written atomically, plus an EXR reader for
+//! environment maps, tests, accuracy studies and reference images (e.g. Mitsuba renders).
+//! A leaf: it knows pixels and files, not the film or the sky; [`crate::film`] re-exports it.
 //!
 //! Atomic write protocol: the data goes to a temporary file `.<name>.tmp-<pid>-<n>` in the
 //! destination's directory (same file system, so `rename` is atomic), which is `fsync`ed
@@ -181,7 +182,7 @@ mod tests {
 
     /// A fresh, empty scratch directory under the system temp dir (no tempfile crate).
     fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("brume-film-{name}-{}", std::process::id()));
+        let d = std::env::temp_dir().join(format!("brume-io-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&d);
         fs::create_dir_all(&d).unwrap_or_else(|e| panic!("cannot create {}: {e}", d.display()));
         d
