@@ -27,31 +27,36 @@
 //!
 //! This module knows nothing about ECS: [`SceneGeometry::build_with`] takes mesh and shape
 //! placements and returns the packed structure; `app` wraps it as a resource.
+//!
+//! Layout: this file holds [`SceneGeometry`] and its queries (closest hit, occlusion,
+//! surface data); `build.rs` builds it (the instancing rule, prototypes, the top level),
+//! `prims.rs` (with `prims/pack.rs`) one set's BVH and packed primitives, `instance.rs` an
+//! instance's transforms, `chunked.rs` the piecewise build of large sets and `shapes.rs`
+//! the scene's analytic primitives in the renderer's form.
 
+mod build;
 mod chunked;
 mod instance;
 mod prims;
+mod shapes;
 
-use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Duration;
 
-use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec3A, Vec4};
 use obvhs::{
-    BvhBuildParams,
-    cwbvh::{CwBvh, builder::build_cwbvh},
+    cwbvh::CwBvh,
     ray::{Ray as BvhRay, RayHit},
 };
 
 pub use chunked::Chunking;
 pub use instance::Instance;
 use prims::PrimBvh;
+pub use shapes::shape_from_instance;
 
-use crate::geometry::{
-    Cuboid, Disc, HeightField, Plane, Ray, RigidFrame, Shape, ShearedRay, Sphere,
-};
+use crate::geometry::{Ray, Shape, ShearedRay};
 pub use crate::scene::Instancing;
-use crate::scene::{MeshData, ShapeInstance, ShapeKind};
+use crate::scene::MeshData;
 
 /// [`SurfaceHit::inst`] of a primitive of the world set (not instanced).
 pub const NO_INSTANCE: u32 = u32::MAX;
@@ -135,164 +140,7 @@ pub struct Placement {
     pub transform: Mat4,
 }
 
-/// The renderer's form of an analytic primitive: the transform is split into a rigid frame
-/// and the scale folded into the shape's size (see [`ShapeInstance::transform`]).
-pub fn shape_from_instance(inst: &ShapeInstance) -> Shape {
-    let (scale, rot, origin) = inst.transform.to_scale_rotation_translation();
-    let scale = scale.abs();
-    let frame = RigidFrame::new(origin, Mat3::from_quat(rot));
-    let uv_scale = inst.uv_scale;
-    match inst.kind {
-        ShapeKind::Sphere { radius } => {
-            Shape::Sphere(Sphere { frame, radius: radius * scale.max_element(), uv_scale })
-        }
-        ShapeKind::Plane => Shape::Plane(Plane { frame, uv_scale }),
-        ShapeKind::Disc { radius } => {
-            Shape::Disc(Disc { frame, radius: radius * scale.x.max(scale.z), uv_scale })
-        }
-        ShapeKind::Box { size } => {
-            Shape::Cuboid(Cuboid { frame, half: 0.5 * size * scale, uv_scale })
-        }
-        ShapeKind::HeightField { ref map, size, height_scale } => {
-            let world = size * Vec2::new(scale.x, scale.z);
-            let k = height_scale * scale.y;
-            // Unrotated: the grid is built in world space (no ray transform per test). Rotated:
-            // built about the local origin and placed by the rigid frame.
-            let rotated = !Mat3::from_quat(rot).abs_diff_eq(Mat3::IDENTITY, 1e-7);
-            let (lift, centre) =
-                if rotated { (0.0, Vec2::ZERO) } else { (origin.y, Vec2::new(origin.x, origin.z)) };
-            let heights = map.samples.iter().map(|&h| h * k + lift).collect();
-            let corner = centre - 0.5 * world;
-            let hf = HeightField::new(map.nx, map.nz, heights, corner, world, uv_scale)
-                .and_then(|hf| if rotated { hf.with_frame(frame) } else { Some(hf) });
-            match hf {
-                Some(hf) => Shape::HeightField(Arc::new(hf)),
-                // An unusable grid becomes a zero-size sphere, dropped as degenerate.
-                None => Shape::Sphere(Sphere { frame, radius: 0.0, uv_scale }),
-            }
-        }
-    }
-}
-
 impl SceneGeometry {
-    /// Pack and build triangles only (see [`SceneGeometry::build_with`]).
-    pub fn build(placements: &[Placement]) -> Self {
-        Self::build_with(placements, &[], Instancing::On)
-    }
-
-    /// Pack and build triangles and analytic shapes, instancing by the default rule.
-    pub fn build_scene(placements: &[Placement], shape_instances: &[ShapeInstance]) -> Self {
-        Self::build_with(placements, shape_instances, Instancing::On)
-    }
-
-    /// Pack and build triangles and analytic shapes. Placements sharing one mesh (the same
-    /// `Arc`) become instances of one stored copy when `instancing` says so; the others are
-    /// flattened into world space. Degenerate (zero-area) triangles, zero-size shapes and
-    /// instances with singular transforms are dropped: they can never be hit.
-    pub fn build_with(
-        placements: &[Placement],
-        shape_instances: &[ShapeInstance],
-        instancing: Instancing,
-    ) -> Self {
-        Self::build_chunked(placements, shape_instances, instancing, Chunking::DEFAULT)
-    }
-
-    /// [`Self::build_with`], with large BVHs built in pieces as `chunking` says (the
-    /// default keeps sets up to 131 072 primitives in one piece; see [`Chunking`]).
-    pub fn build_chunked(
-        placements: &[Placement],
-        shape_instances: &[ShapeInstance],
-        instancing: Instancing,
-        chunking: Chunking,
-    ) -> Self {
-        let mut uses: HashMap<*const MeshData, usize> = HashMap::new();
-        for p in placements {
-            *uses.entry(Arc::as_ptr(&p.mesh)).or_default() += 1;
-        }
-        let instanced = |m: &Arc<MeshData>| {
-            instancing == Instancing::On && uses.get(&Arc::as_ptr(m)).is_some_and(|&n| n >= 2)
-        };
-        let (shared, flat): (Vec<&Placement>, Vec<&Placement>) =
-            placements.iter().partition(|p| instanced(&p.mesh));
-        let flat: Vec<Placement> = flat.into_iter().cloned().collect();
-
-        let mut build_time = Duration::ZERO;
-        let world = PrimBvh::build(&flat, shape_instances, &mut build_time, chunking);
-        let (mut lo, mut hi) = world.bounds;
-
-        // Prototypes, one per shared mesh, in first-use order.
-        let mut prototype_of: HashMap<*const MeshData, u32> = HashMap::new();
-        let mut prototypes = Vec::new();
-        let mut instances = Vec::new();
-        for p in shared {
-            let key = Arc::as_ptr(&p.mesh);
-            let id = *prototype_of.entry(key).or_insert_with(|| {
-                prototypes.push(prims::build_prototype(&p.mesh, &mut build_time, chunking));
-                (prototypes.len() - 1) as u32
-            });
-            let proto = &prototypes[id as usize];
-            if proto.triangle_count == 0 {
-                continue;
-            }
-            if let Some(inst) = Instance::new(id, p.transform) {
-                instances.push(inst);
-            }
-        }
-
-        // World boxes of the instances: exact (every vertex transformed) while that stays
-        // cheap, so camera framing and fitted fog see the same bounds as a flattened scene;
-        // the transformed prototype box beyond that.
-        let start = std::time::Instant::now();
-        let vertex_work: usize =
-            instances.iter().map(|i| 3 * prototypes[i.prototype as usize].triangle_count).sum();
-        let exact = vertex_work <= 20_000_000;
-        let boxes: Vec<obvhs::aabb::Aabb> = instances
-            .iter()
-            .map(|inst| {
-                let xf = inst.to_world.xf;
-                let (mut a, mut b) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-                let mut add = |p: Vec3| {
-                    let w = Vec3::from(xf.transform_point3a(p.into()));
-                    a = a.min(w);
-                    b = b.max(w);
-                };
-                if exact {
-                    let proto = &prototypes[inst.prototype as usize];
-                    for i in 0..proto.triangle_count as u32 {
-                        proto.triangle(i).into_iter().for_each(&mut add);
-                    }
-                } else {
-                    let (l, h) = prototypes[inst.prototype as usize].bounds;
-                    crate::geometry::box_corners(l, h).into_iter().for_each(&mut add);
-                }
-                lo = lo.min(a);
-                hi = hi.max(b);
-                prims::aabb_of((a, b))
-            })
-            .collect();
-        build_time += start.elapsed();
-        let (tlas, instances) = if instances.is_empty() {
-            (None, instances)
-        } else {
-            let tlas = build_cwbvh(&boxes, BvhBuildParams::medium_build(), &mut build_time);
-            let ordered = tlas.primitive_indices.iter().map(|&i| instances[i as usize]).collect();
-            (Some(tlas), ordered)
-        };
-        let instanced_triangles = instances
-            .iter()
-            .map(|i: &Instance| prototypes[i.prototype as usize].triangle_count)
-            .sum();
-        Self {
-            world,
-            prototypes,
-            instances,
-            tlas,
-            instanced_triangles,
-            bounds: (lo, hi),
-            build_time,
-        }
-    }
-
     /// Number of triangles drawn (each instance counts its prototype's triangles).
     pub fn triangle_count(&self) -> usize {
         self.world.triangle_count + self.instanced_triangles

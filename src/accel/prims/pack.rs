@@ -13,8 +13,9 @@ use obvhs::{
     triangle::Triangle,
 };
 
+use super::super::Placement;
 use super::super::chunked::{Chunking, build_in_pieces};
-use super::super::{Placement, shape_from_instance};
+use super::super::shapes::shape_from_instance;
 use super::{NOT_A_SHAPE, PrimBvh, VertexAttributes};
 use crate::scene::{MeshData, ShapeInstance};
 
