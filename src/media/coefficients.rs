@@ -7,7 +7,7 @@
 //! bound over the visible range (360–830 nm) for majorants.
 //!
 //! This module knows nothing about densities, geometry or estimators: a medium multiplies a
-//! coefficient spectrum by a dimensionless density (see `height.rs`, `grid.rs`).
+//! coefficient spectrum by a dimensionless density (see `height.rs`, `grid/`).
 
 use crate::spectral::{
     LAMBDA_MAX, LAMBDA_MIN, RgbUnboundedSpectrum, SampledSpectrum, SampledWavelengths,
