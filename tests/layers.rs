@@ -645,14 +645,10 @@ fn describe(cycle: &[Edge]) -> String {
 }
 
 /// Loops known and left for their owners, each the exact set of files in it. The test fails
-/// when one of these is gone (delete its entry) or grows, as for any new loop.
-///
-/// - `integrator/{path,direct,volume}`: `direct` and `volume` take the `Tracer`,
-///   `PathState`, `SceneView` and `LAMP_GUIDE_SHARE` that `path` defines, and `path` calls
-///   them. The fix moves those types into a leaf `integrator/tracer.rs`; it waits for the
-///   light-transport work under way in `src/integrator/`.
-const PENDING_CYCLES: &[&[&str]] =
-    &[&["src/integrator/direct.rs", "src/integrator/path.rs", "src/integrator/volume.rs"]];
+/// when one of these is gone (delete its entry) or grows, as for any new loop. Empty now;
+/// the last one, `integrator/{path,direct,volume}`, went when their shared types moved to
+/// `integrator/tracer.rs`.
+const PENDING_CYCLES: &[&[&str]] = &[];
 
 fn files_of(cycle: &[Edge]) -> BTreeSet<&str> {
     cycle.iter().flat_map(|e| [e.from.as_str(), e.to.as_str()]).collect()

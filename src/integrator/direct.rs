@@ -5,8 +5,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::SceneView;
-use super::path::{LAMP_GUIDE_SHARE, Tracer};
+use super::tracer::{LAMP_GUIDE_SHARE, SceneView, Tracer};
 use crate::bsdf::Bsdf;
 use crate::geometry::{Ray, spawn_ray, spawn_ray_between, spawn_ray_to};
 use crate::lights::{LightContext, SegmentContext, ShadowTarget};

@@ -4,6 +4,7 @@
 mod direct;
 mod pass;
 mod path;
+mod tracer;
 mod volume;
 
 pub use pass::render_pass;

@@ -5,7 +5,7 @@
 use glam::Vec3;
 
 use super::direct::{EquiangularMis, Scatter, sample_direct, volume_direction_pdf};
-use super::path::{LAMP_GUIDE_SHARE, PathState, Tracer};
+use super::tracer::{LAMP_GUIDE_SHARE, PathState, Tracer};
 use crate::geometry::Ray;
 use crate::lights::LightContext;
 use crate::media::{MediumPoint, RaySegment};
