@@ -38,6 +38,7 @@ mod objects;
 mod parse;
 mod render;
 mod sky;
+mod span;
 mod unknown;
 
 pub use assets::{AssetEntry, Scale, transform_from};

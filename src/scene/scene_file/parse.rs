@@ -5,6 +5,7 @@ use super::camera::validate_camera;
 use super::checks::check_placement;
 use super::objects::validate_object;
 use super::render::validate_render;
+use super::span::{backticked_after, line_col};
 use super::{RESERVED_SECTIONS, SceneFile};
 use crate::scene::error::{SceneError, SceneErrorKind as K};
 use std::path::Path;
@@ -54,20 +55,6 @@ fn location(text: &str, span: Option<std::ops::Range<usize>>) -> String {
         Some((l, c)) => format!("line {l}, column {c}: "),
         None => String::new(),
     }
-}
-
-pub(super) fn line_col(text: &str, offset: usize) -> Option<(usize, usize)> {
-    let before = text.get(..offset)?;
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map(|s| s.chars().count()).unwrap_or(0) + 1;
-    Some((line, col))
-}
-
-/// The first `backticked` word after `prefix` in a serde message.
-pub(super) fn backticked_after<'m>(msg: &'m str, prefix: &str) -> Option<&'m str> {
-    let rest = msg.split_once(prefix)?.1;
-    let rest = rest.strip_prefix('`')?;
-    Some(rest.split_once('`')?.0)
 }
 
 /// Maps a toml deserialisation error to UnknownKey / InvalidValue with the key named.
@@ -202,5 +189,30 @@ mod tests {
             Some(Scale::PerAxis([1.0, 2.0, 3.0])),
             "per-axis scale"
         );
+    }
+
+    #[test]
+    fn analytic_object_keys_are_checked() {
+        let ok = "[[object]]\nkind = \"sphere\"\nradius = 0.5\nscale = 2\n\n[[object]]\nkind = \"plane\"\n\n[[object]]\nkind = \"disc\"\nradius = 1\nscale = [2, 1, 2]\n";
+        assert!(parse_scene_str(ok).is_ok(), "{:?}", parse_scene_str(ok).err());
+        let bad = |text: &str, want: &str| {
+            let e = parse_scene_str(text).err();
+            assert!(
+                matches!(&e, Some(K::InvalidValue { key, .. }) if key == want),
+                "{text:?}: expected an error on {want}, got {e:?}"
+            );
+        };
+        bad("[[object]]\nkind = \"sphere\"\nscale = [1, 2, 1]\n", "object[0].scale");
+        bad("[[object]]\nkind = \"disc\"\nscale = [1, 1, 3]\n", "object[0].scale");
+        bad("[[object]]\nkind = \"sphere\"\nradius = 0\n", "object[0].radius");
+        bad("[[object]]\nkind = \"box\"\nradius = 1\n", "object[0].radius");
+        bad("[[object]]\nkind = \"sphere\"\nsize = [1, 1, 1]\n", "object[0].size");
+        bad("[[object]]\nkind = \"heightfield\"\nsize = [1, 1]\n", "object[0].path");
+        bad("[[object]]\nkind = \"heightfield\"\npath = \"x.hgt\"\n", "object[0].size");
+        bad(
+            "[[object]]\nkind = \"heightfield\"\npath = \"x.hgt\"\nsize = [1, 1]\nheight_scale = -1\n",
+            "object[0].height_scale",
+        );
+        bad("[[object]]\nkind = \"plane\"\npath = \"x.hgt\"\n", "object[0].path");
     }
 }

@@ -10,6 +10,7 @@
 use serde::de::DeserializeOwned;
 use toml::de::{DeTable, DeValue};
 
+use super::span::{backticked_after, line_col};
 use crate::scene::error::UnknownKeyInfo;
 
 /// Most unknown keys reported for one file (the search stops there).
@@ -35,8 +36,8 @@ pub(super) fn unknown_keys<T: DeserializeOwned>(text: &str) -> Vec<UnknownKeyInf
         if !remove_at(doc.get_mut(), span.start) {
             break;
         }
-        if let Some(key) = super::parse::backticked_after(&msg, "unknown field ") {
-            let (line, column) = super::parse::line_col(text, span.start).unwrap_or((0, 0));
+        if let Some(key) = backticked_after(&msg, "unknown field ") {
+            let (line, column) = line_col(text, span.start).unwrap_or((0, 0));
             found.push(UnknownKeyInfo {
                 key: key.to_string(),
                 line,
