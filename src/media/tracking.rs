@@ -158,16 +158,24 @@ impl MediaSet {
     }
 }
 
-/// Combined-majorant cursor over all media along one ray.
-struct Cursor<'a> {
-    sources: ArrayVec<SegmentSource<'a>, MAX_MEDIA>,
+/// Combined-majorant cursor over all media along one ray, for scenes of at most `N` media.
+///
+/// `N` is a capacity, chosen per scene by [`PathMedia::sample_t_maj`]: the cursor lives on
+/// the stack of every tracked segment, and at the scene limit ([`MAX_MEDIA`]) its sources
+/// take ~3 KB, which moving costs ~5 % of a fog render's instructions. Scenes of one or
+/// two media (most) use `N = 2`.
+struct Cursor<'a, const N: usize> {
+    sources: ArrayVec<SegmentSource<'a>, N>,
     /// Current segment (t0, t1, dmax) of each medium; t0 = ∞ when exhausted.
-    cur: ArrayVec<(f32, f32, f32), MAX_MEDIA>,
+    cur: ArrayVec<(f32, f32, f32), N>,
 }
+
+/// Capacity of the cursor for scenes of few media (see [`Cursor`]).
+const FEW_MEDIA: usize = 2;
 
 const DONE: (f32, f32, f32) = (f32::INFINITY, f32::INFINITY, 0.0);
 
-impl<'a> Cursor<'a> {
+impl<'a, const N: usize> Cursor<'a, N> {
     /// The cursor along `o + t d` over `[0, t_end)`; `intervals`, when given, are the
     /// ray's intervals in each medium, already computed for the same ray (a
     /// [`super::RaySegment`]), so mesh-bounded media cast no parity rays again.
@@ -232,7 +240,7 @@ impl<'a> PathMedia<'a> {
 
     /// Properties at world point `p` (tentative collision at ray parameter `t`).
     #[inline]
-    fn point(&self, cursor: &Cursor<'_>, p: Vec3, t: f32) -> MediumPoint {
+    fn point<const N: usize>(&self, cursor: &Cursor<'_, N>, p: Vec3, t: f32) -> MediumPoint {
         let mut mp = MediumPoint::EMPTY;
         for i in 0..cursor.cur.len() {
             let (t0, t1, _) = cursor.cur[i];
@@ -263,6 +271,31 @@ impl<'a> PathMedia<'a> {
         t_end: f32,
         intervals: Option<&[Intervals]>,
         rng: &mut Pcg32,
+        on_collision: impl FnMut(
+            Vec3,
+            &MediumPoint,
+            SampledSpectrum,
+            SampledSpectrum,
+            &mut Pcg32,
+        ) -> bool,
+    ) -> TrackEnd {
+        if self.set.media.len() <= FEW_MEDIA {
+            self.track::<FEW_MEDIA>(o, d, t_end, intervals, rng, on_collision)
+        } else {
+            self.track::<MAX_MEDIA>(o, d, t_end, intervals, rng, on_collision)
+        }
+    }
+
+    /// [`PathMedia::sample_t_maj`] with a cursor of capacity `N` (≥ the scene's media).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn track<const N: usize>(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        t_end: f32,
+        intervals: Option<&[Intervals]>,
+        rng: &mut Pcg32,
         mut on_collision: impl FnMut(
             Vec3,
             &MediumPoint,
@@ -271,7 +304,7 @@ impl<'a> PathMedia<'a> {
             &mut Pcg32,
         ) -> bool,
     ) -> TrackEnd {
-        let mut cursor = Cursor::new(self, o, d, t_end, false, intervals);
+        let mut cursor = Cursor::<N>::new(self, o, d, t_end, false, intervals);
         let mut t_maj = SampledSpectrum::ONE;
         let mut t = 0.0f32;
         let mut steps = 0u32;
@@ -340,7 +373,7 @@ impl<'a> PathMedia<'a> {
         let mut r_l = SampledSpectrum::ONE;
         if any_grid && !tr.is_black() {
             // Ratio tracking over the grid media only (their majorants).
-            let mut cursor = Cursor::new(self, o, d, t_end, true, None);
+            let mut cursor = Cursor::<MAX_MEDIA>::new(self, o, d, t_end, true, None);
             let mut t = 0.0f32;
             let mut steps = 0u32;
             loop {
