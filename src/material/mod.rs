@@ -53,6 +53,9 @@ struct PreparedMaterial {
     specular_color: RgbAlbedoSpectrum,
     /// Emitted radiance when no emissive texture modulates it.
     emission: Option<RgbIlluminantSpectrum>,
+    /// Base colour (the factor, clamped to [0, 1]) upsampled once, for hits where no
+    /// texture and no vertex colour modulate it.
+    base_color: Option<RgbAlbedoSpectrum>,
     /// Shadow rays may pass some of its points: alpha mask or blend, or culled back faces.
     see_through: bool,
 }
@@ -108,6 +111,11 @@ impl MaterialTable {
                     emission: (emissive && m.emissive_texture.is_none())
                         .then(|| RgbIlluminantSpectrum::new(nits * NITS_TO_RADIANCE)),
                     see_through: m.alpha_mode != AlphaMode::Opaque || culls_back_face(m),
+                    base_color: m.base_color_texture.is_none().then(|| {
+                        RgbAlbedoSpectrum::new(
+                            Vec4::from(m.base_color).truncate().clamp(Vec3::ZERO, Vec3::ONE),
+                        )
+                    }),
                 }
             })
             .collect::<Vec<_>>();
@@ -337,7 +345,12 @@ impl MaterialTable {
             roughness *= t.y;
             metallic *= t.z;
         }
-        let base_spec = RgbAlbedoSpectrum::new(rgb).sample(lambda);
+        // Upsampled at Build when only the factor sets the colour (the same spectrum).
+        let prepared = self.prepared.get(sg.material as usize).and_then(|p| p.base_color);
+        let base_spec = match prepared {
+            Some(spectrum) if sg.color == Vec4::ONE => spectrum.sample(lambda),
+            _ => RgbAlbedoSpectrum::new(rgb).sample(lambda),
+        };
         // KHR_materials_specular: the strength texture's alpha multiplies the factor.
         let specular = match self.tex(m.specular_texture, uv) {
             Some(t) => m.specular_factor * t.w,
