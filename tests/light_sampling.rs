@@ -225,3 +225,39 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
     )
     .assert_ok();
 }
+
+/// KHR_lights_punctual `range`: the light's irradiance follows I/d² times the extension's
+/// smooth window clamp(1 − (d/range)⁴, 0, 1)², and nothing reaches past the range; a light
+/// without a range is not windowed.
+#[test]
+fn punctual_range_is_the_smooth_window() {
+    use brume::lights::{LightContext, LightSet};
+    use brume::material::{EmissiveUnits, MaterialTable};
+    use brume::scene::{Light, LightKind};
+    let lamp = |range: Option<f32>| Light {
+        name: "lamp".into(),
+        kind: LightKind::Point { intensity: 10.0 },
+        color: [1.0; 3],
+        position: glam::Vec3::ZERO,
+        direction: -glam::Vec3::Y,
+        range,
+    };
+    let m = MaterialTable::new(vec![], vec![], EmissiveUnits::Nits);
+    let g = brume::accel::SceneGeometry::default();
+    let lambda = brume::spectral::SampledWavelengths::sample_visible(0.3);
+    let li_at = |range: Option<f32>, d: f32| {
+        let set = LightSet::build(&[lamp(range)], &g, &m, None, None);
+        let ctx = LightContext::medium(glam::Vec3::new(d, 0.0, 0.0));
+        set.sample(&ctx, 0.5, glam::Vec2::splat(0.5), &lambda, &g, &m).map(|s| s.li[0])
+    };
+    let free = |d: f32| li_at(None, d).expect("a light without range reaches everywhere");
+    for d in [0.5f32, 1.0, 2.0, 3.5] {
+        let window = (1.0 - (d / 4.0).powi(4)).clamp(0.0, 1.0).powi(2);
+        let got = li_at(Some(4.0), d).expect("inside the range");
+        // Same f32 operations up to one rounding: 1e-6 relative.
+        assert!((got - free(d) * window).abs() <= 1e-6 * free(d), "d = {d}: {got}");
+    }
+    assert!(li_at(Some(4.0), 4.0).is_none(), "at the range: nothing");
+    assert!(li_at(Some(4.0), 10.0).is_none(), "past the range: nothing");
+    assert_eq!(brume::lights::range_window(100.0, f32::INFINITY), 1.0);
+}

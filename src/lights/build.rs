@@ -28,6 +28,11 @@ fn luminance_of(f: impl Fn(&SampledWavelengths) -> SampledSpectrum) -> f32 {
     (y / N as f32).max(0.0)
 }
 
+/// A punctual light's range cut-off, m (∞ when it has none or an invalid one).
+fn range_of(l: &SceneLight) -> f32 {
+    l.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(f32::INFINITY)
+}
+
 impl LightSet {
     /// Build from punctual lights, the emissive triangles of `geometry`, and an optional
     /// uniform background (linear RGB radiance in film units, i.e. RGB (1,1,1) has film
@@ -91,6 +96,7 @@ impl LightSet {
                     lights.push(Light::Point {
                         p: l.position,
                         intensity: RgbIlluminantSpectrum::new(i),
+                        range: range_of(l),
                     });
                     power.push(luminance(i) * 4.0 * std::f32::consts::PI);
                     bounds.push(LightBounds::point(l.position, luminance(i)));
@@ -106,6 +112,7 @@ impl LightSet {
                         cos_inner,
                         cos_outer,
                         intensity: RgbIlluminantSpectrum::new(i),
+                        range: range_of(l),
                     });
                     // PBR 4e §12.1.3: power of the smooth cone, ≈ the mean of both cones.
                     power.push(

@@ -17,7 +17,7 @@ mod select;
 mod sphere;
 pub use bounds::LightBounds;
 pub use bvh::LightBvh;
-pub use sample::spot_falloff;
+pub use sample::{range_window, spot_falloff};
 pub use select::{
     GlossyLobe, LightContext, LightSampler, MAX_PHASE_G, PhaseLobe, SegmentContext, defensive_share,
 };
@@ -58,6 +58,9 @@ pub enum Light {
         p: Vec3,
         /// Spectral intensity (W·sr⁻¹·nm⁻¹).
         intensity: RgbIlluminantSpectrum,
+        /// Range cut-off, m, (0, ∞]: the glTF `range` with its smooth window
+        /// ([`range_window`]); ∞ when the file gives none.
+        range: f32,
     },
     /// Spot light with the KHR_lights_punctual smooth cone falloff.
     Spot {
@@ -71,6 +74,8 @@ pub enum Light {
         cos_outer: f32,
         /// Spectral intensity on the axis.
         intensity: RgbIlluminantSpectrum,
+        /// Range cut-off, m, (0, ∞] (see `Point`).
+        range: f32,
     },
     /// An emissive triangle of [`SceneGeometry`], sampled uniformly by area.
     Triangle {

@@ -33,29 +33,38 @@ impl LightSet {
                 delta: true,
                 target: ShadowTarget::Infinite,
             }),
-            Light::Point { p: lp, intensity } => {
+            Light::Point { p: lp, intensity, range } => {
                 let d = lp - p;
                 let dist2 = d.length_squared();
                 if !(dist2 > 0.0) {
                     return None;
                 }
+                let window = range_window(dist2, range);
+                if !(window > 0.0) {
+                    return None;
+                }
                 Some(LightSample {
                     light: index as u32,
-                    li: intensity.sample(lambda) / dist2,
+                    li: if window == 1.0 {
+                        intensity.sample(lambda) / dist2
+                    } else {
+                        intensity.sample(lambda) * (window / dist2)
+                    },
                     wi: d / dist2.sqrt(),
                     pdf: pmf,
                     delta: true,
                     target: ShadowTarget::Point(lp),
                 })
             }
-            Light::Spot { p: lp, axis, cos_inner, cos_outer, intensity } => {
+            Light::Spot { p: lp, axis, cos_inner, cos_outer, intensity, range } => {
                 let d = lp - p;
                 let dist2 = d.length_squared();
                 if !(dist2 > 0.0) {
                     return None;
                 }
                 let wi = d / dist2.sqrt();
-                let falloff = spot_falloff(-wi, axis, cos_inner, cos_outer);
+                let falloff =
+                    spot_falloff(-wi, axis, cos_inner, cos_outer) * range_window(dist2, range);
                 if falloff <= 0.0 {
                     return None;
                 }
@@ -200,6 +209,20 @@ fn area_light_sample(
 
 /// Largest f32 below 1.
 const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// The smooth range window of KHR_lights_punctual ("Range Property" in the extension's
+/// README, its recommended implementation): `clamp(1 − (d/range)⁴, 0, 1)²`, multiplying
+/// the inverse-square falloff at squared distance `dist2` (m²); exactly 1 without a range
+/// (`range` = ∞), so lights without one render as before.
+#[inline]
+pub fn range_window(dist2: f32, range: f32) -> f32 {
+    if !range.is_finite() {
+        return 1.0;
+    }
+    let r2 = dist2 / (range * range);
+    let w = (1.0 - r2 * r2).clamp(0.0, 1.0);
+    w * w
+}
 
 /// KHR_lights_punctual spot attenuation: smoothstep-free linear ramp in cos θ between the
 /// outer and inner cones, squared (the extension's recommended implementation).
