@@ -539,21 +539,15 @@ fn textured_emitter_nee_agrees_with_bsdf_only() {
     assert_same_mean("textured strip: NEE vs BSDF only", &a, &b);
 }
 
-/// Steering scattering directions in fog towards the nearest lamp (one-sample MIS with the
-/// phase function) changes the noise, not the image: a lamp in a fog box over a floor,
-/// rendered with and without it, agrees within the noise, and the steered render is less
-/// noisy at equal samples (the double-scattering halo is what it is for).
-#[test]
-fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
+/// A 12 × 5 × 12 m box of homogeneous HG fog over the floor: σ_s `sigma_s` m⁻¹, σ_a 0.02 m⁻¹.
+fn fog_box(sigma_s: f32, g: f32) -> brume::scene::MediumDesc {
     use brume::scene::{
         BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc, SpectrumDesc,
     };
-    let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
-    s.lights.push(point(30.0, Vec3::new(0.0, 1.5, 0.0), [1.0, 0.9, 0.7]));
-    s.media.push(MediumDesc {
+    MediumDesc {
         name: "fog".into(),
         coefficients: CoefficientsDesc::Explicit {
-            sigma_s: SpectrumDesc::Constant(0.35),
+            sigma_s: SpectrumDesc::Constant(sigma_s),
             sigma_a: SpectrumDesc::Constant(0.02),
         },
         density: DensityDesc::Constant,
@@ -564,9 +558,40 @@ fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
                 Vec3::new(0.0, 2.5, 0.0),
             ),
         },
-        phase: PhaseDesc::HenyeyGreenstein { g: 0.5 },
-    });
-    let render = |guiding: bool, seed: u64| -> Vec<f64> {
+        phase: PhaseDesc::HenyeyGreenstein { g },
+    }
+}
+
+/// Luminances of `s` rendered with `settings` from a camera looking into the fog box, over
+/// an optional uniform background.
+fn render_fog(
+    s: &brume::scene::LoadedScene,
+    settings: RenderSettings,
+    background: Option<Vec3>,
+) -> Vec<f64> {
+    let camera = Camera::look_at(Vec3::new(0.0, 1.5, 5.0), Vec3::new(0.0, 1.2, 0.0), Vec3::Y, 0.9);
+    let mut r = Renderer::new(settings);
+    r.world_mut().insert_resource(CameraOverride(camera));
+    if let Some(b) = background {
+        r.world_mut().insert_resource(brume::app::Background(b));
+    }
+    r.set_scene(s.clone());
+    r.prepare().expect("prepare");
+    while r.render_pass().expect("pass") {}
+    r.finish().expect("finish");
+    luminances(&r.world().resource::<DevelopedImage>().linear)
+}
+
+/// Steering scattering directions in fog towards the nearest lamp (one-sample MIS with the
+/// phase function) changes the noise, not the image: a lamp in a fog box over a floor,
+/// rendered with and without it, agrees within the noise, and the steered render is less
+/// noisy at equal samples (the double-scattering halo is what it is for).
+#[test]
+fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
+    let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
+    s.lights.push(point(30.0, Vec3::new(0.0, 1.5, 0.0), [1.0, 0.9, 0.7]));
+    s.media.push(fog_box(0.35, 0.5));
+    let render = |guiding: bool, seed: u64| {
         let settings = RenderSettings {
             width: 24,
             height: 16,
@@ -578,15 +603,7 @@ fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
             lamp_guiding: guiding,
             ..Default::default()
         };
-        let camera =
-            Camera::look_at(Vec3::new(0.0, 1.5, 5.0), Vec3::new(0.0, 1.2, 0.0), Vec3::Y, 0.9);
-        let mut r = Renderer::new(settings);
-        r.world_mut().insert_resource(CameraOverride(camera));
-        r.set_scene(s.clone());
-        r.prepare().expect("prepare");
-        while r.render_pass().expect("pass") {}
-        r.finish().expect("finish");
-        luminances(&r.world().resource::<DevelopedImage>().linear)
+        render_fog(&s, settings, None)
     };
     let (g1, g2) = (render(true, 1), render(true, 2));
     let (n1, n2) = (render(false, 3), render(false, 4));
@@ -604,9 +621,6 @@ fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
 /// phase lobe at every medium vertex, in equiangular MIS too) against uniform selection.
 #[test]
 fn phase_lobe_selection_in_fog_is_unbiased() {
-    use brume::scene::{
-        BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc, SpectrumDesc,
-    };
     let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
     s.lights.push(point(20.0, Vec3::new(-1.5, 1.5, 0.0), [1.0, 0.9, 0.7]));
     s.lights.push(Light {
@@ -617,23 +631,8 @@ fn phase_lobe_selection_in_fog_is_unbiased() {
         direction: Vec3::new(0.3, -0.5, -1.0).normalize(),
         range: None,
     });
-    s.media.push(MediumDesc {
-        name: "haze".into(),
-        coefficients: CoefficientsDesc::Explicit {
-            sigma_s: SpectrumDesc::Constant(0.3),
-            sigma_a: SpectrumDesc::Constant(0.02),
-        },
-        density: DensityDesc::Constant,
-        bounds: BoundsDesc::Box {
-            transform: Mat4::from_scale_rotation_translation(
-                Vec3::new(12.0, 5.0, 12.0),
-                glam::Quat::IDENTITY,
-                Vec3::new(0.0, 2.5, 0.0),
-            ),
-        },
-        phase: PhaseDesc::HenyeyGreenstein { g: 0.8 },
-    });
-    let render = |sampler: LightSampler, seed: u64| -> Vec<f64> {
+    s.media.push(fog_box(0.3, 0.8));
+    let render = |sampler: LightSampler, seed: u64| {
         let settings = RenderSettings {
             width: 32,
             height: 24,
@@ -645,16 +644,7 @@ fn phase_lobe_selection_in_fog_is_unbiased() {
             light_sampler: sampler,
             ..Default::default()
         };
-        let camera =
-            Camera::look_at(Vec3::new(0.0, 1.5, 5.0), Vec3::new(0.0, 1.2, 0.0), Vec3::Y, 0.9);
-        let mut r = Renderer::new(settings);
-        r.world_mut().insert_resource(CameraOverride(camera));
-        r.world_mut().insert_resource(brume::app::Background(Vec3::new(0.02, 0.03, 0.05)));
-        r.set_scene(s.clone());
-        r.prepare().expect("prepare");
-        while r.render_pass().expect("pass") {}
-        r.finish().expect("finish");
-        luminances(&r.world().resource::<DevelopedImage>().linear)
+        render_fog(&s, settings, Some(Vec3::new(0.02, 0.03, 0.05)))
     };
     assert_same_mean(
         "bvh (phase lobes) vs uniform in fog",

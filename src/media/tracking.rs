@@ -158,6 +158,18 @@ impl MediaSet {
     }
 }
 
+/// What delta tracking calls at every tentative collision:
+/// `(p, point, σ_maj, T_maj since the last collision, rng) -> go on?`.
+pub trait OnCollision:
+    FnMut(Vec3, &MediumPoint, SampledSpectrum, SampledSpectrum, &mut Pcg32) -> bool
+{
+}
+
+impl<F> OnCollision for F where
+    F: FnMut(Vec3, &MediumPoint, SampledSpectrum, SampledSpectrum, &mut Pcg32) -> bool
+{
+}
+
 /// Combined-majorant cursor over all media along one ray, for scenes of at most `N` media.
 ///
 /// `N` is a capacity, chosen per scene by [`PathMedia::sample_t_maj`]: the cursor lives on
@@ -271,13 +283,7 @@ impl<'a> PathMedia<'a> {
         t_end: f32,
         intervals: Option<&[Intervals]>,
         rng: &mut Pcg32,
-        on_collision: impl FnMut(
-            Vec3,
-            &MediumPoint,
-            SampledSpectrum,
-            SampledSpectrum,
-            &mut Pcg32,
-        ) -> bool,
+        on_collision: impl OnCollision,
     ) -> TrackEnd {
         if self.set.media.len() <= FEW_MEDIA {
             self.track::<FEW_MEDIA>(o, d, t_end, intervals, rng, on_collision)
@@ -296,13 +302,7 @@ impl<'a> PathMedia<'a> {
         t_end: f32,
         intervals: Option<&[Intervals]>,
         rng: &mut Pcg32,
-        mut on_collision: impl FnMut(
-            Vec3,
-            &MediumPoint,
-            SampledSpectrum,
-            SampledSpectrum,
-            &mut Pcg32,
-        ) -> bool,
+        mut on_collision: impl OnCollision,
     ) -> TrackEnd {
         let mut cursor = Cursor::<N>::new(self, o, d, t_end, false, intervals);
         let mut t_maj = SampledSpectrum::ONE;
