@@ -375,6 +375,7 @@ fn background_colour_seen_by_camera_rays_is_the_given_value() {
 /// "Correct" marker must be the one the untransformed arrow tip ("Not supported" marker)
 /// shows: T(P(correct)) = P(not supported); the "Error" marker (opposite rotation) must not.
 #[test]
+#[ignore = "needs ../shared assets (or BRUME_SHARED_DIR): run bash .ci/shared_tests.sh"]
 fn khronos_texture_transform_test_markers() {
     let shared = shared_or_skip!("khronos_texture_transform_test_markers");
     let s = load_ok(&gltf_asset(&shared, "TextureTransformTest/glTF/TextureTransformTest.gltf"));

@@ -184,9 +184,10 @@ fn heightfield_in_scene_bvh() {
     assert!((sg.uv - Vec2::splat(0.5)).length() < 1e-5, "uv at the centre {:?}", sg.uv);
 }
 
-/// The shared SRTM tile and its 16-bit PNG export load, with voids filled (skipped when
-/// ../shared is absent).
+/// The shared SRTM tile and its 16-bit PNG export load, with voids filled (`#[ignore]`d:
+/// needs ../shared).
 #[test]
+#[ignore = "needs ../shared assets (or BRUME_SHARED_DIR): run bash .ci/shared_tests.sh"]
 fn srtm_tile_and_png_load() {
     let Some(dir) = common::loading::shared_dir("srtm_tile_and_png_load") else { return };
     let hgt = dir.join("assets/heightmap/srtm3/N48E009.hgt");

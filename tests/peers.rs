@@ -1,23 +1,29 @@
 //! brume against the peer renderers' converged references in `../shared/peers/refs`
 //! (Mitsuba 3, llvm_ad_spectral, 2048 spp, volpath): the Blender-exported fogfield scene
 //! with its fog box from node extras and its Hošek–Wilkie sky from scene extras.
-//! Skipped (with a message) when `../shared` is absent.
+//! `#[ignore]`d: it needs `../shared` (run `bash .ci/shared_tests.sh`).
 
 use std::path::PathBuf;
 
 use brume::app::{DevelopedImage, RenderSettings, Renderer};
 
+/// `../shared/peers` (or `$BRUME_SHARED_DIR/peers`); the test is `#[ignore]`d, so reaching
+/// here without it is a failure, not a skip.
 fn shared() -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/peers");
-    if p.join("scenes/fogfield.glb").exists() && p.join("refs").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("SKIP: ../shared/peers not present");
-        None
-    }
+    let root = std::env::var_os("BRUME_SHARED_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared"));
+    let p = root.join("peers");
+    assert!(
+        p.join("scenes/fogfield.glb").exists() && p.join("refs").is_dir(),
+        "no peer scenes and references at {} (set BRUME_SHARED_DIR)",
+        p.display()
+    );
+    Some(p)
 }
 
 #[test]
+#[ignore = "needs ../shared assets (or BRUME_SHARED_DIR): run bash .ci/shared_tests.sh"]
 fn fogfield_mean_luminance_matches_mitsuba() {
     let Some(dir) = shared() else { return };
     let (w, h, reference) =

@@ -42,13 +42,11 @@ fn close3(a: glam::Vec3, b: glam::Vec3, tol: f32) -> bool {
 }
 
 #[test]
+#[ignore = "needs ../shared assets (or BRUME_SHARED_DIR): run bash .ci/shared_tests.sh"]
 fn fogfield_fog_box_becomes_medium() {
     let d = shared_or_skip!("fogfield_fog_box_becomes_medium");
     let path = d.join("peers/scenes/fogfield.gltf");
-    if !path.exists() {
-        eprintln!("SKIP fogfield_fog_box_becomes_medium: {} absent", path.display());
-        return;
-    }
+    assert!(path.exists(), "shared asset {} is missing", path.display());
     let s = load_ok(&path);
     assert_eq!(s.media.len(), 1, "one medium: {:?}", s.media);
     let m = &s.media[0];
@@ -421,13 +419,11 @@ fn khr_volume_fixture_adds_absorbing_medium() {
 }
 
 #[test]
+#[ignore = "needs ../shared assets (or BRUME_SHARED_DIR): run bash .ci/shared_tests.sh"]
 fn khr_volume_attenuation_test_asset() {
     let d = shared_or_skip!("khr_volume_attenuation_test_asset");
     let path = gltf_asset(&d, "AttenuationTest/glTF/AttenuationTest.gltf");
-    if !path.exists() {
-        eprintln!("SKIP khr_volume_attenuation_test_asset: {} absent", path.display());
-        return;
-    }
+    assert!(path.exists(), "shared asset {} is missing", path.display());
     let s = load_ok(&path);
     assert!(!s.media.is_empty(), "media from KHR_materials_volume");
     let color = [0.1f32, 0.5, 0.9];

@@ -32,13 +32,11 @@ fn angles_of(sun: Option<&SunDesc>) -> Option<(f32, f32)> {
 }
 
 #[test]
+#[ignore = "needs ../shared assets (or BRUME_SHARED_DIR): run bash .ci/shared_tests.sh"]
 fn fogfield_scene_extras_sky_and_sun() {
     let d = shared_or_skip!("fogfield_scene_extras_sky_and_sun");
     let path = d.join("peers/scenes/fogfield.gltf");
-    if !path.is_file() {
-        eprintln!("SKIP fogfield_scene_extras_sky_and_sun: {} absent", path.display());
-        return;
-    }
+    assert!(path.is_file(), "shared asset {} is missing", path.display());
     let s = load_ok(&path);
     assert_eq!(
         s.sky,

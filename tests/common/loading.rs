@@ -8,17 +8,21 @@ pub fn fixture(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(rel)
 }
 
-/// The shared folder (with `assets/`), or `None` (after printing why) when absent.
+/// The shared folder (with `assets/`): `$BRUME_SHARED_DIR`, else `<crate>/../shared`.
+///
+/// Tests that call this are `#[ignore]`d (the harness lists them as ignored, not passed,
+/// when the assets are absent) and run by `bash .ci/shared_tests.sh`; reaching here without
+/// the folder is therefore a failure, with the path that was looked at.
 pub fn shared_dir(test: &str) -> Option<PathBuf> {
     let dir = std::env::var_os("BRUME_SHARED_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared"));
-    if dir.join("assets").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("SKIP {test}: no shared assets at {} (set BRUME_SHARED_DIR)", dir.display());
-        None
-    }
+    assert!(
+        dir.join("assets").is_dir(),
+        "{test}: no shared assets at {} (set BRUME_SHARED_DIR)",
+        dir.display()
+    );
+    Some(dir)
 }
 
 #[allow(unused_macros)]
