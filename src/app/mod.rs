@@ -7,6 +7,8 @@
 
 mod components;
 mod effects;
+mod exposure_mask;
+mod look;
 mod schedule;
 mod settings;
 mod systems;
@@ -19,6 +21,11 @@ use bevy_ecs::system::ScheduleSystem;
 
 pub use components::*;
 pub use effects::{Effects, MediumEffect};
+pub use exposure_mask::ExposureMask;
+pub use look::{
+    DEFAULT_GROUND_ALBEDO, DefaultLook, GroundMode, GroundPlacement,
+    GroundSettings,
+};
 pub use schedule::{
     Build, BuildSystems, Develop, DevelopSystems, Load, Output, Render, RenderSystems, Stage,
 };
@@ -118,6 +125,13 @@ impl Renderer {
             (DevelopSystems::Resolve, DevelopSystems::PostProcess, DevelopSystems::ToneMap).chain(),
         );
         schedules.add_systems(Load, systems::load_scene);
+        schedules.add_systems(
+            Build,
+            look::apply_default_look
+                .in_set(BuildSystems::Geometry)
+                .before(systems::build_geometry)
+                .before(systems::build_sky),
+        );
         schedules.add_systems(Build, systems::build_geometry.in_set(BuildSystems::Geometry));
         schedules.add_systems(Build, systems::build_media_system.in_set(BuildSystems::Lights));
         schedules.add_systems(Build, systems::build_sky.in_set(BuildSystems::Geometry));
@@ -126,6 +140,10 @@ impl Renderer {
         schedules.add_systems(Build, systems::finish_build.in_set(BuildSystems::Finish));
         schedules.add_systems(Render, systems::trace_pass.in_set(RenderSystems::Trace));
         schedules.add_systems(Develop, systems::resolve_film.in_set(DevelopSystems::Resolve));
+        schedules.add_systems(
+            Develop,
+            exposure_mask::exposure_mask_system.in_set(DevelopSystems::Resolve),
+        );
         schedules.add_systems(Develop, systems::tone_map_image.in_set(DevelopSystems::ToneMap));
         schedules.add_systems(Output, systems::write_outputs);
         world.insert_resource(schedules);

@@ -80,6 +80,8 @@ pub struct RenderSettings {
     /// Wavelengths each path carries: 4 (hero + 3 stratified rotations, the default) or 1
     /// (the hero only; see [`SampledWavelengths::sample_visible_single`](crate::spectral::SampledWavelengths::sample_visible_single)).
     pub wavelengths_per_path: u32,
+    /// The ground under the asset (`--ground`, `[ground]`; see [`super::GroundSettings`]).
+    pub ground: super::GroundSettings,
 }
 
 impl Default for RenderSettings {
@@ -107,6 +109,7 @@ impl Default for RenderSettings {
             time_budget: None,
             target_error: None,
             wavelengths_per_path: DEFAULT_WAVELENGTHS_PER_PATH,
+            ground: super::GroundSettings::default(),
         }
     }
 }
@@ -148,7 +151,8 @@ impl RenderSettings {
                 return Err(format!("background must be finite and ≥ 0, got {b:?}"));
             }
         }
-        if let Exposure::Manual(ev) = self.exposure {
+        self.ground.validate()?;
+        if let Exposure::Manual(ev) | Exposure::Relative(ev) = self.exposure {
             if !ev.is_finite() {
                 return Err(format!("exposure must be finite, got {ev}"));
             }

@@ -11,7 +11,7 @@ use super::settings::RenderSettings;
 use crate::Error;
 use crate::accel::{Placement, SceneGeometry};
 use crate::camera::{Camera, CameraProjection};
-use crate::film::{Film, develop, exposure_scale, write_exr, write_png};
+use crate::film::{Film, develop_scaled, exposure_scale_masked, write_exr, write_png};
 use crate::integrator::{PathSettings, SceneView, render_pass};
 use crate::lights::LightSet;
 use crate::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
@@ -383,6 +383,7 @@ pub fn choose_camera(
     geometry: Res<Geometry>,
     settings: Res<RenderSettings>,
     mut notes: ResMut<BuildNotes>,
+    look: Option<Res<super::DefaultLook>>,
 ) {
     let aspect = settings.width as f32 / settings.height as f32;
     let mut camera = if let Some(c) = over {
@@ -411,7 +412,9 @@ pub fn choose_camera(
             lens: None,
         }
     } else {
-        let (lo, hi) = geometry.0.bounds;
+        // An added ground is not part of the asset: frame what was loaded.
+        let added = look.as_ref().filter(|l| l.ground.is_some()).and_then(|l| l.asset_bounds);
+        let (lo, hi) = added.unwrap_or(geometry.0.bounds);
         Camera::frame_bounds(lo, hi, aspect)
     };
     if let Some(o) = options {
@@ -701,9 +704,17 @@ pub fn resolve_film(mut commands: Commands, film: Res<FilmBuffer>) {
 }
 
 /// Develop: exposure, tone map, OETF.
-pub fn tone_map_image(mut image: ResMut<DevelopedImage>, settings: Res<RenderSettings>) {
-    image.exposure_scale = exposure_scale(&image.linear, settings.exposure);
-    image.display = develop(&image.linear, settings.exposure, settings.tone_map);
+///
+/// Automatic exposure (and `--exposure`'s offset from it) is measured over the pixels of
+/// [`super::ExposureMask`] (surfaces, not background or sky) when it is present.
+pub fn tone_map_image(
+    mut image: ResMut<DevelopedImage>,
+    settings: Res<RenderSettings>,
+    mask: Option<Res<super::ExposureMask>>,
+) {
+    let mask = mask.as_ref().map(|m| m.0.as_slice());
+    image.exposure_scale = exposure_scale_masked(&image.linear, mask, settings.exposure);
+    image.display = develop_scaled(&image.linear, image.exposure_scale, settings.tone_map);
 }
 
 /// Output: write the EXR and the PNG (each atomically).

@@ -65,9 +65,20 @@ pub struct RenderArgs {
     /// Tone map for the PNG: clamp, reinhard (or reinhard:WHITE), aces, khronos-neutral.
     #[arg(long = "tone-map")]
     pub tone_map: Option<String>,
-    /// Exposure in EV (stops) for the PNG; default: automatic.
+    /// Exposure of the PNG: an offset in EV (stops) from automatic exposure (which maps the
+    /// log-average luminance of the surfaces, not the sky or background, to 0.18); `-1` is
+    /// one stop darker. Default 0.
     #[arg(long, allow_hyphen_values = true)]
     pub exposure: Option<f32>,
+    /// Absolute exposure of the PNG in EV: scale 2^EV on the film's units (no automatic
+    /// exposure).
+    #[arg(long = "exposure-abs", allow_hyphen_values = true, conflicts_with = "exposure")]
+    pub exposure_abs: Option<f32>,
+    /// A ground under the asset: `auto` (default: only when the default daylight sky is
+    /// added, i.e. the scene has no light and no sky), `on` (always) or `off`. Its height,
+    /// albedo and size are in the scene file's `[ground]`.
+    #[arg(long)]
+    pub ground: Option<String>,
     /// Add fog to the scene: comma-separated key=value pairs, e.g. `visibility=300m`,
     /// `sigma_s=0.02,sigma_a=0.002,g=0.7`, `visibility=2km,height=50m`, `droplet=10um`,
     /// `min=-10:-1:-10,max=10:5:10` (see the README). May be given more than once.

@@ -51,7 +51,18 @@ pub(super) fn settings_for(
             };
         }
         if let Some(ev) = r.exposure {
+            s.exposure = Exposure::Relative(ev);
+        }
+        if let Some(ev) = r.exposure_abs {
             s.exposure = Exposure::Manual(ev);
+        }
+        if let Some(g) = &f.ground {
+            if let Some(m) = &g.mode {
+                s.ground.mode = m.parse().map_err(|e| bad(format!("ground.mode: {e}")))?;
+            }
+            s.ground.height_m = g.height_m.or(s.ground.height_m);
+            s.ground.albedo = g.albedo.unwrap_or(s.ground.albedo);
+            s.ground.size_m = g.size_m.or(s.ground.size_m);
         }
         if let Some(n) = r.max_volume_events {
             s.max_volume_events = n;
@@ -126,7 +137,13 @@ pub(super) fn settings_for(
             s.tone_map = t.parse::<ToneMap>().map_err(|e| bad(format!("--tone-map: {e}")))?;
         }
         if let Some(ev) = a.exposure {
+            s.exposure = Exposure::Relative(ev);
+        }
+        if let Some(ev) = a.exposure_abs {
             s.exposure = Exposure::Manual(ev);
+        }
+        if let Some(g) = &a.ground {
+            s.ground.mode = g.parse().map_err(|e| bad(format!("--ground: {e}")))?;
         }
         if let Some(u) = &a.emissive_units {
             s.emissive_units = Some(u.parse().map_err(|e| bad(format!("--emissive-units: {e}")))?);

@@ -27,40 +27,63 @@ pub const AUTO_EXPOSURE_KEY: f32 = 0.18;
 pub enum Exposure {
     /// Scale so the log-average luminance `exp(mean ln Y)` becomes 0.18 (Reinhard et al.
     /// 2002, eq. 1–2). Pixels with zero, negative or non-finite luminance are ignored; an
-    /// image without any valid pixel uses scale 1.
+    /// image without any valid pixel uses scale 1. With a mask
+    /// ([`exposure_scale_masked`]: the renderer masks pixels whose camera ray sees the
+    /// background, the sky or the sun disc) only the masked-in pixels count.
     #[default]
     Auto,
-    /// Scale by `2^ev` (photographic exposure value offset, in stops; non-finite → 0 EV).
+    /// [`Exposure::Auto`] offset by `ev` stops (`--exposure`): scale `auto · 2^ev`
+    /// (finite; non-finite → 0 EV).
+    Relative(f32),
+    /// Absolute: scale by `2^ev` on film units (`--exposure-abs`; photographic exposure
+    /// value in stops; finite, non-finite → 0 EV).
     Manual(f32),
 }
 
+/// Fewest masked-in pixels (as a fraction of the image) for [`exposure_scale_masked`] to
+/// use the mask: below 0.1 % (a few stray pixels of a distant asset) the estimate would be
+/// noise, and the whole image is used instead.
+pub const MIN_MASKED_FRACTION: f64 = 0.001;
+
 /// Scale factor that [`develop`] applies to the linear image for exposure `e`.
 pub fn exposure_scale(linear: &[Vec3], e: Exposure) -> f32 {
+    exposure_scale_masked(linear, None, e)
+}
+
+/// As [`exposure_scale`], with automatic exposure measured only over the pixels whose
+/// `mask` entry is `true` (the mask has one entry per pixel; a mask of another length, or
+/// with fewer than [`MIN_MASKED_FRACTION`] of the pixels in, is not used).
+pub fn exposure_scale_masked(linear: &[Vec3], mask: Option<&[bool]>, e: Exposure) -> f32 {
+    let stops = |ev: f32| if ev.is_finite() { ev.exp2() } else { 1.0 };
     match e {
-        Exposure::Manual(ev) => {
-            if ev.is_finite() {
-                ev.exp2()
-            } else {
-                1.0
-            }
+        Exposure::Manual(ev) => stops(ev),
+        Exposure::Auto => auto_scale(linear, mask),
+        Exposure::Relative(ev) => auto_scale(linear, mask) * stops(ev),
+    }
+}
+
+fn auto_scale(linear: &[Vec3], mask: Option<&[bool]>) -> f32 {
+    let mask = mask.filter(|m| {
+        m.len() == linear.len()
+            && m.iter().filter(|b| **b).count() as f64 >= MIN_MASKED_FRACTION * m.len() as f64
+    });
+    let (mut sum_ln, mut n) = (0.0f64, 0u64);
+    for (i, &c) in linear.iter().enumerate() {
+        if mask.is_some_and(|m| !m[i]) {
+            continue;
         }
-        Exposure::Auto => {
-            let (mut sum_ln, mut n) = (0.0f64, 0u64);
-            for &c in linear {
-                let y = luminance(c);
-                if y.is_finite() && y > 0.0 {
-                    sum_ln += (y as f64).ln();
-                    n += 1;
-                }
-            }
-            if n == 0 {
-                return 1.0;
-            }
-            let log_avg = (sum_ln / n as f64).exp();
-            let s = AUTO_EXPOSURE_KEY as f64 / log_avg;
-            if s.is_finite() && s > 0.0 { s as f32 } else { 1.0 }
+        let y = luminance(c);
+        if y.is_finite() && y > 0.0 {
+            sum_ln += (y as f64).ln();
+            n += 1;
         }
     }
+    if n == 0 {
+        return if mask.is_some() { auto_scale(linear, None) } else { 1.0 };
+    }
+    let log_avg = (sum_ln / n as f64).exp();
+    let s = AUTO_EXPOSURE_KEY as f64 / log_avg;
+    if s.is_finite() && s > 0.0 { s as f32 } else { 1.0 }
 }
 
 /// Tone-mapping operator applied after exposure.
@@ -192,7 +215,11 @@ pub fn srgb_oetf(v: f32) -> f32 {
 /// Develop a linear Rec. 709 image (row-major, as from `Film::to_linear_srgb`) into 8-bit
 /// sRGB: clip negatives → exposure → tone map → clamp → OETF → `round(255 v)`.
 pub fn develop(linear_srgb: &[Vec3], exposure: Exposure, tone: ToneMap) -> Vec<[u8; 3]> {
-    let scale = exposure_scale(linear_srgb, exposure);
+    develop_scaled(linear_srgb, exposure_scale(linear_srgb, exposure), tone)
+}
+
+/// As [`develop`], with the exposure scale already chosen (see [`exposure_scale_masked`]).
+pub fn develop_scaled(linear_srgb: &[Vec3], scale: f32, tone: ToneMap) -> Vec<[u8; 3]> {
     linear_srgb
         .iter()
         .map(|&c| {
@@ -210,6 +237,28 @@ pub fn develop(linear_srgb: &[Vec3], exposure: Exposure, tone: ToneMap) -> Vec<[
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn masked_auto_exposure_ignores_masked_out_pixels() {
+        // Half the pixels at Y = 0.02 (the asset), half at Y = 50 (a bright sky).
+        let img: Vec<Vec3> =
+            (0..1000).map(|i| Vec3::splat(if i % 2 == 0 { 0.02 } else { 50.0 })).collect();
+        let mask: Vec<bool> = (0..1000).map(|i| i % 2 == 0).collect();
+        let s = exposure_scale_masked(&img, Some(&mask), Exposure::Auto);
+        // Only the asset counts: 0.18 / 0.02 = 9 (f32 round-off of ln/exp: 1e-4 relative).
+        assert!((s / 9.0 - 1.0).abs() < 1e-4, "masked scale {s}");
+        let all = exposure_scale(&img, Exposure::Auto);
+        assert!(all < 1.0, "unmasked, the sky dominates: {all}");
+        // An offset multiplies the automatic scale by 2^ev (exact in f32 for 2^-1).
+        let rel = exposure_scale_masked(&img, Some(&mask), Exposure::Relative(-1.0));
+        assert!((rel / s - 0.5).abs() < 1e-6, "relative: {rel} vs {s}");
+        // Absolute ignores the image.
+        assert_eq!(exposure_scale_masked(&img, Some(&mask), Exposure::Manual(2.0)), 4.0);
+        // An empty mask, or a mask of the wrong size, falls back to every pixel.
+        let none = vec![false; 1000];
+        assert_eq!(exposure_scale_masked(&img, Some(&none), Exposure::Auto), all);
+        assert_eq!(exposure_scale_masked(&img, Some(&mask[..10]), Exposure::Auto), all);
+    }
 
     const ALL: [ToneMap; 5] = [
         ToneMap::Clamp,

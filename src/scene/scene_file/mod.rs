@@ -32,6 +32,7 @@
 mod assets;
 mod camera;
 mod checks;
+mod ground;
 mod lights;
 mod media;
 mod objects;
@@ -45,6 +46,7 @@ pub use camera::{CameraLensOptions, CameraSection, DEFAULT_YFOV_DEG, parse_equir
 pub use lights::{
     DEFAULT_ILLUMINANCE, DEFAULT_INTENSITY, DEFAULT_OUTER_CONE_DEG, LightSection, LightType,
 };
+pub use ground::{GROUND_MODES, GroundSection};
 pub use media::{BoundsKind, BoundsSection, MediumSection};
 pub use objects::{MaterialSection, ObjectKind, ObjectSection};
 pub use parse::{parse_scene_file, parse_scene_str};
@@ -95,6 +97,10 @@ pub struct SceneFile {
     /// `[sun]`: the sun (overrides an asset's sun).
     #[serde(default)]
     pub sun: Option<SunSection>,
+    /// `[ground]`: the ground under a bare asset (a render setting: it is applied by the
+    /// renderer, not loaded into the scene).
+    #[serde(default)]
+    pub ground: Option<GroundSection>,
 }
 
 /// Parses a scene file and builds everything in it: loads every asset (placed with its

@@ -95,6 +95,9 @@ fn map_de_error(text: &str, e: &toml::de::Error) -> K {
 /// Range checks that serde's types cannot express.
 fn validate(sf: &SceneFile) -> Result<(), K> {
     validate_render(&sf.render)?;
+    if let Some(g) = &sf.ground {
+        super::ground::validate_ground(g)?;
+    }
     for (i, a) in sf.assets.iter().enumerate() {
         let key = format!("asset[{i}]");
         if a.path.as_os_str().is_empty() {

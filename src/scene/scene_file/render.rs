@@ -33,8 +33,12 @@ pub struct RenderSection {
     pub seed: Option<u64>,
     /// Tone-mapping operator.
     pub tone_map: Option<ToneMap>,
-    /// Exposure in EV (finite); absent = automatic exposure.
+    /// Exposure offset from automatic exposure, EV (stops, finite; as `--exposure`);
+    /// absent = 0.
     pub exposure: Option<f32>,
+    /// Absolute exposure, EV (scale `2^EV` on film units, finite; as `--exposure-abs`);
+    /// replaces automatic exposure. Not with `exposure`.
+    pub exposure_abs: Option<f32>,
     /// Most volume scattering events between two surface events (the seed paper's N);
     /// 0 = attenuation only, 1 = single scattering; absent = unbounded.
     pub max_volume_events: Option<u32>,
@@ -97,13 +101,21 @@ pub(super) fn validate_render(r: &RenderSection) -> Result<(), K> {
             });
         }
     }
-    if let Some(e) = r.exposure {
-        if !e.is_finite() {
+    for (name, v) in [("exposure", r.exposure), ("exposure_abs", r.exposure_abs)] {
+        if v.is_some_and(|e| !e.is_finite()) {
             return Err(K::InvalidValue {
-                key: "render.exposure".into(),
+                key: format!("render.{name}"),
                 message: "must be finite".into(),
             });
         }
+    }
+    if r.exposure.is_some() && r.exposure_abs.is_some() {
+        return Err(K::InvalidValue {
+            key: "render.exposure_abs".into(),
+            message: "give exposure (an offset from automatic exposure) or exposure_abs \
+                      (absolute), not both"
+                .into(),
+        });
     }
     Ok(())
 }

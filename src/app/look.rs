@@ -1,0 +1,294 @@
+//! The default look of a *bare* asset (a model with no light, no sky and no background, as
+//! a glTF viewer or Blender's look-dev mode shows it): a daylight Hošek–Wilkie sky with its
+//! sun, and a grey ground under the model that catches its shadow.
+//!
+//! The rule (also in the README, "Defaults for bare assets"):
+//! * A scene is *bare* when it has no punctual light, no sky and no sun (scene file,
+//!   glTF extras or flags), no background, and no surface with an untextured emission
+//!   (textured emission — screens, the DamagedHelmet's visor — decorates, it does not light).
+//! * A bare scene gets the default sky: Hošek–Wilkie, turbidity 3, ground albedo 0.3, its sun
+//!   placed as the old default sun was (above, behind and a little right of the camera).
+//!   `--sky none` opts out (the asset is then lit by the default sun alone, on black).
+//! * The ground ([`GroundMode`]): `auto` (default) adds it exactly when the default sky is
+//!   added; `on` adds it to any scene; `off` never. It is a Lambertian surface (normal +Y) at
+//!   the bottom of the asset's bounds, [`DEFAULT_GROUND_ALBEDO`] grey, infinite (a plane:
+//!   its horizon meets the sky's) unless a size is given (then a disc of that diameter
+//!   centred under the asset). The camera frames the asset, not the ground.
+
+use bevy_ecs::name::Name;
+use bevy_ecs::prelude::*;
+use glam::{Mat4, Vec3};
+
+use super::components::*;
+use super::settings::RenderSettings;
+use crate::camera::Camera;
+use crate::scene::{Material, ShapeInstance, ShapeKind, SunDesc, SunPosition};
+
+/// Albedo of the default ground (linear, grey): 0.3, a concrete/dry-soil value and the
+/// default sky's own ground albedo, so the sky's horizon and the disc agree.
+pub const DEFAULT_GROUND_ALBEDO: f32 = 0.3;
+
+/// Whether a ground is added (`--ground`, `[ground] mode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum GroundMode {
+    /// Added exactly when the default sky is (bare assets).
+    #[default]
+    Auto,
+    /// Always added.
+    On,
+    /// Never added.
+    Off,
+}
+
+impl std::str::FromStr for GroundMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(Self::Auto),
+            "on" => Ok(Self::On),
+            "off" => Ok(Self::Off),
+            "shadow-catcher" | "shadow_catcher" => Err(
+                "`shadow-catcher` is not implemented yet (a ground invisible to camera rays \
+                 that keeps only its shadows); use on or off"
+                    .into(),
+            ),
+            _ => Err(format!("`{s}` is not a ground mode (expected auto, on or off)")),
+        }
+    }
+}
+
+/// The ground's settings. Valid ranges are checked by [`GroundSettings::validate`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundSettings {
+    /// When a ground is added.
+    pub mode: GroundMode,
+    /// Height of the ground plane, m (world Y, finite); `None` = the bottom of the asset's
+    /// bounds.
+    pub height_m: Option<f32>,
+    /// Diffuse albedo, linear, in [0, 1].
+    pub albedo: f32,
+    /// Diameter of the ground disc, m (finite, > 0); `None` = infinite (a plane).
+    pub size_m: Option<f32>,
+}
+
+impl Default for GroundSettings {
+    fn default() -> Self {
+        Self { mode: GroundMode::Auto, height_m: None, albedo: DEFAULT_GROUND_ALBEDO, size_m: None }
+    }
+}
+
+impl GroundSettings {
+    /// Check ranges; the message names the setting.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.albedo.is_finite() && (0.0..=1.0).contains(&self.albedo)) {
+            return Err(format!("ground albedo must be in [0, 1], got {}", self.albedo));
+        }
+        if let Some(h) = self.height_m.filter(|h| !h.is_finite()) {
+            return Err(format!("ground height must be finite (m), got {h}"));
+        }
+        if let Some(s) = self.size_m.filter(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(format!("ground size must be a finite length > 0 (m), got {s}"));
+        }
+        Ok(())
+    }
+}
+
+/// What [`apply_default_look`] added (absent: the system did not run).
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct DefaultLook {
+    /// The default sky and sun were added.
+    pub sky: bool,
+    /// The ground that was added, if any.
+    pub ground: Option<GroundPlacement>,
+    /// The asset's bounds before the ground (min, max), m; the camera frames these.
+    pub asset_bounds: Option<(Vec3, Vec3)>,
+}
+
+/// Where the ground went.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundPlacement {
+    /// Height (world Y), m.
+    pub height_m: f32,
+    /// Disc diameter, m; `None` = infinite plane.
+    pub size_m: Option<f32>,
+    /// Albedo, linear.
+    pub albedo: f32,
+}
+
+impl GroundPlacement {
+    /// "an infinite grey plane" or "a grey disc N m across".
+    pub fn describe_shape(&self) -> String {
+        match self.size_m {
+            None => "an infinite grey plane".into(),
+            Some(d) => format!("a grey disc {} m across", crate::scene::round_sig(d, 3)),
+        }
+    }
+}
+
+/// Build (before the geometry and the sky): decide whether the scene is bare and add the
+/// default sky, sun and ground (see the module docs for the rule).
+pub fn apply_default_look(world: &mut World) {
+    let settings = world.resource::<RenderSettings>().clone();
+    let ground = settings.ground;
+    let has_lights = world.query::<&PunctualLight>().iter(world).next().is_some();
+    let has_sky = world.get_resource::<SceneSky>().is_some_and(|s| s.sky.is_some() || s.sun.is_some());
+    let bare = !has_lights
+        && !has_sky
+        && settings.background.is_none()
+        && world.get_resource::<Background>().is_none()
+        && !lit_by_plain_emission(world);
+    let add_ground = match ground.mode {
+        GroundMode::On => true,
+        GroundMode::Off => false,
+        GroundMode::Auto => bare,
+    };
+    if !bare && !add_ground {
+        return;
+    }
+    let bounds = asset_bounds(world);
+    let mut look = DefaultLook { sky: false, ground: None, asset_bounds: bounds };
+    let mut notes = Vec::new();
+    if bare {
+        let to_sun = default_sun_direction(world, &settings, bounds);
+        let sun = SunDesc {
+            position: SunPosition::Direction(to_sun.to_array()),
+            angular_diameter_deg: None,
+            enabled: true,
+        };
+        world.insert_resource(SceneSky { sky: None, sun: Some(sun) });
+        look.sky = true;
+        notes.push(
+            "no light and no sky in the scene: added the default daylight sky (Hošek–Wilkie, \
+             turbidity 3) with its sun above-behind the camera (--sky none: the default sun only)"
+                .to_string(),
+        );
+    }
+    if add_ground {
+        let (lo, hi) = bounds.unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
+        let placement = GroundPlacement {
+            height_m: ground.height_m.unwrap_or(lo.y),
+            size_m: ground.size_m,
+            albedo: ground.albedo,
+        };
+        spawn_ground(world, placement, 0.5 * (lo + hi));
+        notes.push(format!(
+            "added a ground: {} (albedo {}) at height {} m (--ground off removes it)",
+            placement.describe_shape(),
+            placement.albedo,
+            crate::scene::round_sig(placement.height_m, 4)
+        ));
+        look.ground = Some(placement);
+    }
+    world.resource_mut::<BuildNotes>().0.extend(notes);
+    world.insert_resource(look);
+}
+
+/// A Lambertian plane or disc (normal +Y) with its own material, centred under `centre`.
+fn spawn_ground(world: &mut World, g: GroundPlacement, centre: Vec3) {
+    let mut mats = world.get_resource_or_insert_with(SceneMaterials::default);
+    let material = mats.materials.len() as u32;
+    mats.materials.push(Material {
+        name: "ground".into(),
+        base_color: [g.albedo, g.albedo, g.albedo, 1.0],
+        metallic: 0.0,
+        roughness: 1.0,
+        // A dielectric base with no specular layer: pure Lambert.
+        specular_factor: 0.0,
+        double_sided: true,
+        ..Material::default()
+    });
+    let shape = ShapeInstance {
+        kind: match g.size_m {
+            Some(d) => ShapeKind::Disc { radius: 0.5 * d },
+            None => ShapeKind::Plane,
+        },
+        transform: Mat4::from_translation(Vec3::new(centre.x, g.height_m, centre.z)),
+        material,
+        uv_scale: 1.0,
+        name: "ground".into(),
+    };
+    world.spawn((Shape(shape), Name::new("ground")));
+}
+
+/// True when some surface emits without an emission texture (it lights the scene).
+fn lit_by_plain_emission(world: &mut World) -> bool {
+    if !world.contains_resource::<SceneMaterials>() {
+        return false;
+    }
+    let mut ids: Vec<u32> = world.query::<&Mesh>().iter(world).map(|m| m.0.material).collect();
+    ids.extend(world.query::<&Shape>().iter(world).map(|s| s.0.material));
+    let mats = world.resource::<SceneMaterials>();
+    let plain = |id: u32| {
+        mats.materials.get(id as usize).is_some_and(|m| {
+            m.emissive_texture.is_none() && m.emissive.iter().any(|c| *c > 0.0)
+        })
+    };
+    ids.into_iter().any(plain)
+}
+
+/// World bounds of the meshes and finite shapes (planes excluded), or `None` if empty.
+fn asset_bounds(world: &mut World) -> Option<(Vec3, Vec3)> {
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for (m, t) in world.query::<(&Mesh, &Transform)>().iter(world) {
+        for &p in &m.0.positions {
+            let w = t.0.transform_point3(p);
+            if w.is_finite() {
+                lo = lo.min(w);
+                hi = hi.max(w);
+            }
+        }
+    }
+    for s in world.query::<&Shape>().iter(world) {
+        let (a, b) = match &s.0.kind {
+            ShapeKind::Plane => continue,
+            ShapeKind::Sphere { radius } => (Vec3::splat(-radius), Vec3::splat(*radius)),
+            ShapeKind::Disc { radius } => (Vec3::new(-radius, 0.0, -radius), Vec3::new(*radius, 0.0, *radius)),
+            ShapeKind::Box { size } => (-0.5 * *size, 0.5 * *size),
+            ShapeKind::HeightField { map, size, height_scale } => {
+                let (mn, mx) = map.samples.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), h| (a.min(*h), b.max(*h)));
+                let (y0, y1) = (mn * height_scale, mx * height_scale);
+                (Vec3::new(-0.5 * size.x, y0.min(y1), -0.5 * size.y), Vec3::new(0.5 * size.x, y0.max(y1), 0.5 * size.y))
+            }
+        };
+        for i in 0..8 {
+            let c = Vec3::new(
+                if i & 1 == 0 { a.x } else { b.x },
+                if i & 2 == 0 { a.y } else { b.y },
+                if i & 4 == 0 { a.z } else { b.z },
+            );
+            let w = s.0.transform.transform_point3(c);
+            if w.is_finite() {
+                lo = lo.min(w);
+                hi = hi.max(w);
+            }
+        }
+    }
+    lo.cmple(hi).all().then_some((lo, hi))
+}
+
+/// Towards the default sun: above, behind and a little right of the camera the Camera stage
+/// will choose (the override, else the scene's first camera, else the framing camera), as the
+/// default sun without a sky has always been placed.
+fn default_sun_direction(
+    world: &mut World,
+    settings: &RenderSettings,
+    bounds: Option<(Vec3, Vec3)>,
+) -> Vec3 {
+    let transform = if let Some(c) = world.get_resource::<CameraOverride>() {
+        c.0.transform
+    } else if let Some(c) = world.query::<&SceneCamera>().iter(world).next() {
+        c.0.transform
+    } else {
+        let aspect = settings.width as f32 / settings.height.max(1) as f32;
+        let (lo, hi) = bounds.unwrap_or((Vec3::ONE, Vec3::ZERO));
+        Camera::frame_bounds(lo, hi, aspect).transform
+    };
+    default_sun_from_camera(transform)
+}
+
+/// Towards the default sun for a camera with this camera-to-world transform.
+pub(super) fn default_sun_from_camera(transform: Mat4) -> Vec3 {
+    let back = transform.z_axis.truncate().normalize_or(Vec3::Z);
+    let right = transform.x_axis.truncate().normalize_or(Vec3::X);
+    (back + Vec3::Y * 1.5 + right * 0.5).normalize_or(Vec3::Y)
+}
