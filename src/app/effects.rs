@@ -43,8 +43,13 @@ pub struct Effects {
     pub glossy: bool,
     /// Unlit surfaces.
     pub unlit: bool,
-    /// The default sun was added because the scene had no light.
+    /// A default light was added because the scene had no light: the default daylight sky
+    /// and sun ([`Effects::default_sky`]), or (with `--sky none`) the default sun alone.
     pub default_light: bool,
+    /// The default daylight sky and sun were added (see [`super::DefaultLook`]).
+    pub default_sky: bool,
+    /// The ground that was added, described (see [`super::GroundSettings`]).
+    pub ground: Option<String>,
     /// Participating media (empty: the surface-only integrator runs).
     pub media: Vec<MediumEffect>,
     /// Some medium coefficient depends on wavelength (spectral MIS matters).
@@ -100,8 +105,12 @@ impl fmt::Display for Effects {
         if self.unlit {
             on.push("unlit".into());
         }
-        if self.default_light {
+        // The default sky is described with the sky (below).
+        if self.default_light && !self.default_sky {
             on.push("default sun (scene has no light)".into());
+        }
+        if let Some(g) = &self.ground {
+            on.push(format!("ground: {g}"));
         }
         for m in &self.media {
             on.push(format!("medium '{}' ({}: {})", m.name, m.kind, m.estimator));

@@ -10,8 +10,8 @@
 //!   placed as the old default sun was (above, behind and a little right of the camera).
 //!   `--sky none` opts out (the asset is then lit by the default sun alone, on black).
 //! * The ground ([`GroundMode`]): `auto` (default) adds it exactly when the default sky is
-//!   added; `on` adds it to any scene; `off` never. It is a Lambertian surface (normal +Y) at
-//!   the bottom of the asset's bounds, [`DEFAULT_GROUND_ALBEDO`] grey, infinite (a plane:
+//!   added; `on` adds it to any scene; `off` never. It is a Lambertian surface (normal +Y)
+//!   0.1 % of the asset's size below the bottom of its bounds, [`DEFAULT_GROUND_ALBEDO`] grey, infinite (a plane:
 //!   its horizon meets the sky's) unless a size is given (then a disc of that diameter
 //!   centred under the asset). The camera frames the asset, not the ground.
 
@@ -166,7 +166,9 @@ pub fn apply_default_look(world: &mut World) {
     if add_ground {
         let (lo, hi) = bounds.unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
         let placement = GroundPlacement {
-            height_m: ground.height_m.unwrap_or(lo.y),
+            // A hair (0.1 % of the asset's size) below its lowest point, so a floor of
+            // its own at that height does not z-fight with the ground.
+            height_m: ground.height_m.unwrap_or(lo.y - 1e-3 * (hi - lo).max_element()),
             size_m: ground.size_m,
             albedo: ground.albedo,
         };

@@ -573,8 +573,10 @@ pub fn finish_build(
     settings: Res<RenderSettings>,
     media: Res<Media>,
     sky_info: Option<Res<SkyInfo>>,
+    look: Option<Res<super::DefaultLook>>,
 ) {
     let g = &geometry.0;
+    let default_sky = look.as_ref().is_some_and(|l| l.sky);
     let mut used = vec![false; materials.0.materials.len()];
     for m in g.materials_used() {
         if let Some(u) = used.get_mut(m as usize) {
@@ -614,8 +616,18 @@ pub fn finish_build(
         alpha: used_mats().any(|m| m.alpha_mode != AlphaMode::Opaque),
         glossy: used_mats().any(|m| m.metallic > 0.0 || m.specular_factor > 0.0),
         unlit: used_mats().any(|m| m.unlit),
-        default_light: punctual.iter().next().is_none()
-            && notes.0.iter().any(|n| n.contains("default sun")),
+        default_light: default_sky
+            || (punctual.iter().next().is_none()
+                && notes.0.iter().any(|n| n.contains("default sun"))),
+        default_sky,
+        ground: look.as_ref().and_then(|l| l.ground).map(|g| {
+            format!(
+                "{} (albedo {}) at height {} m",
+                g.describe_shape(),
+                g.albedo,
+                crate::scene::round_sig(g.height_m, 4)
+            )
+        }),
         media: media
             .0
             .media()
@@ -636,7 +648,9 @@ pub fn finish_build(
             && lights.0.nearest_lamp(glam::Vec3::ZERO).is_some(),
         volume_budget: settings.max_volume_events,
         light_sampler: lights.0.sampler_description(),
-        sky: sky_info.and_then(|s| s.0.clone()),
+        sky: sky_info.and_then(|s| s.0.clone()).map(|s| {
+            if default_sky { format!("default daylight sky (the scene has none): {s}") } else { s }
+        }),
     };
     commands.insert_resource(effects);
     commands.insert_resource(FilmBuffer(Film::new(settings.width, settings.height)));

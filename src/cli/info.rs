@@ -167,7 +167,45 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
         println!("note: {n}");
     }
     println!("effects: {}", w.resource::<Effects>());
+    print_defaults(w);
     Ok(())
+}
+
+/// The defaults a render of this scene with no flags would use (README: "Defaults").
+fn print_defaults(w: &bevy_ecs::world::World) {
+    let s = w.resource::<RenderSettings>();
+    let look = w.get_resource::<brume::app::DefaultLook>();
+    println!("defaults (flags and the scene file override them):");
+    println!(
+        "  image: {}×{} px, {} spp, max depth {}, tone map {}",
+        s.width, s.height, s.spp, s.max_depth, s.tone_map
+    );
+    let exposure = match s.exposure {
+        brume::film::Exposure::Auto => "automatic: the log-average luminance of the surface pixels (not sky or background) → 0.18".to_string(),
+        brume::film::Exposure::Relative(ev) => format!("automatic {ev:+} EV (--exposure)"),
+        brume::film::Exposure::Manual(ev) => format!("absolute {ev} EV, scale 2^EV on film units (--exposure-abs)"),
+    };
+    println!("  exposure: {exposure}");
+    let sky = if look.is_some_and(|l| l.sky) {
+        "the default daylight sky and sun (the scene has no light and no sky; --sky none: the default sun alone)"
+    } else {
+        "the scene's own lights / sky"
+    };
+    println!("  lighting: {sky}");
+    let mode = match s.ground.mode {
+        brume::app::GroundMode::Auto => "auto, only under the default sky",
+        brume::app::GroundMode::On => "on",
+        brume::app::GroundMode::Off => "off",
+    };
+    match look.and_then(|l| l.ground) {
+        Some(g) => println!(
+            "  ground ({mode}): {}, albedo {}, at height {} m",
+            g.describe_shape(),
+            g.albedo,
+            round_sig(g.height_m, 4)
+        ),
+        None => println!("  ground ({mode}): none"),
+    }
 }
 
 /// One line per source file: the emission units used and why.
