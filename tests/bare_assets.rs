@@ -71,9 +71,8 @@ fn render_stats(path: &Path, out: &Path) -> Stats {
     let img = image::open(out).expect("the PNG reads").to_rgb8();
     assert_eq!(img.dimensions(), (W, H));
     let mask = asset_mask(path);
-    let luma = |p: &image::Rgb<u8>| {
-        0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
-    };
+    let luma =
+        |p: &image::Rgb<u8>| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
     let (mut n_asset, mut clipped, mut asset_sum, mut sum, mut black) = (0usize, 0, 0.0, 0.0, 0);
     for (p, &m) in img.pixels().zip(&mask) {
         let l = luma(p);
@@ -110,7 +109,11 @@ fn check(rel: &str, bare: bool) {
     // tenth of the frame or more (DamagedHelmet and the truck ≈ 0.10 at 240×135, the
     // Cornell box ≈ 0.22; the bound leaves a factor 2); all of
     // it would mean the camera is inside or too close.
-    assert!((0.05..=0.9).contains(&s.coverage), "{rel}: asset covers {:.3} of the frame", s.coverage);
+    assert!(
+        (0.05..=0.9).contains(&s.coverage),
+        "{rel}: asset covers {:.3} of the frame",
+        s.coverage
+    );
     // Not blown out: highlights (the sun's reflection, specular glints) may clip, but not
     // more than 2 % of the asset (before: 5.5 % of DamagedHelmet's pixels).
     assert!(s.asset_clipped <= 0.02, "{rel}: {:.4} of the asset is clipped", s.asset_clipped);
@@ -122,7 +125,11 @@ fn check(rel: &str, bare: bool) {
         // Under the default sky and on the default ground: no black void (before: 91 % of
         // DamagedHelmet's frame black, mean 13/255). Allowed: dark crevices and shadows.
         assert!(s.frame_black <= 0.10, "{rel}: {:.3} of the frame is black", s.frame_black);
-        assert!((60.0..=200.0).contains(&s.frame_mean), "{rel}: frame mean {:.1}/255", s.frame_mean);
+        assert!(
+            (60.0..=200.0).contains(&s.frame_mean),
+            "{rel}: frame mean {:.1}/255",
+            s.frame_mean
+        );
     }
     // Kept when an assertion fails, to be looked at.
     let _ = std::fs::remove_dir_all(&dir);

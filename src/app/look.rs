@@ -28,6 +28,10 @@ use crate::scene::{Material, ShapeInstance, ShapeKind, SunDesc, SunPosition};
 /// default sky's own ground albedo, so the sky's horizon and the disc agree.
 pub const DEFAULT_GROUND_ALBEDO: f32 = 0.3;
 
+/// Marks the ground entity [`apply_default_look`] spawns.
+#[derive(Component, Debug, Clone, Copy)]
+pub struct GroundMarker;
+
 /// Whether a ground is added (`--ground`, `[ground] mode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum GroundMode {
@@ -47,11 +51,11 @@ impl std::str::FromStr for GroundMode {
             "auto" => Ok(Self::Auto),
             "on" => Ok(Self::On),
             "off" => Ok(Self::Off),
-            "shadow-catcher" | "shadow_catcher" => Err(
-                "`shadow-catcher` is not implemented yet (a ground invisible to camera rays \
+            "shadow-catcher" | "shadow_catcher" => {
+                Err("`shadow-catcher` is not implemented yet (a ground invisible to camera rays \
                  that keeps only its shadows); use on or off"
-                    .into(),
-            ),
+                    .into())
+            }
             _ => Err(format!("`{s}` is not a ground mode (expected auto, on or off)")),
         }
     }
@@ -131,7 +135,8 @@ pub fn apply_default_look(world: &mut World) {
     let settings = world.resource::<RenderSettings>().clone();
     let ground = settings.ground;
     let has_lights = world.query::<&PunctualLight>().iter(world).next().is_some();
-    let has_sky = world.get_resource::<SceneSky>().is_some_and(|s| s.sky.is_some() || s.sun.is_some());
+    let has_sky =
+        world.get_resource::<SceneSky>().is_some_and(|s| s.sky.is_some() || s.sun.is_some());
     let bare = !has_lights
         && !has_sky
         && settings.background.is_none()
@@ -157,11 +162,10 @@ pub fn apply_default_look(world: &mut World) {
         };
         world.insert_resource(SceneSky { sky: None, sun: Some(sun) });
         look.sky = true;
-        notes.push(
-            "no light and no sky in the scene: added the default daylight sky (Hošek–Wilkie, \
-             turbidity 3) with its sun above-behind the camera (--sky none: the default sun only)"
-                .to_string(),
-        );
+        notes.push(format!(
+            "{SKY_NOTE} (Hošek–Wilkie, turbidity 3) with its sun above-behind the camera \
+             (--sky none: the default sun only)"
+        ));
     }
     if add_ground {
         let (lo, hi) = bounds.unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
@@ -174,7 +178,7 @@ pub fn apply_default_look(world: &mut World) {
         };
         spawn_ground(world, placement, 0.5 * (lo + hi));
         notes.push(format!(
-            "added a ground: {} (albedo {}) at height {} m (--ground off removes it)",
+            "{GROUND_NOTE}{} (albedo {}) at height {} m (--ground off removes it)",
             placement.describe_shape(),
             placement.albedo,
             crate::scene::round_sig(placement.height_m, 4)
@@ -183,6 +187,53 @@ pub fn apply_default_look(world: &mut World) {
     }
     world.resource_mut::<BuildNotes>().0.extend(notes);
     world.insert_resource(look);
+}
+
+/// Notes [`apply_default_look`] writes (each starts so).
+const SKY_NOTE: &str = "no light and no sky in the scene: added the default daylight sky";
+const GROUND_NOTE: &str = "added a ground: ";
+
+/// Build (Lights, before the light sampler): when a Build system has added lights after
+/// [`apply_default_look`] chose the default look (a system ordered only before
+/// `BuildSystems::Lights`), the scene is not bare after all: the default sky is withdrawn,
+/// and an automatic ground is removed and the geometry rebuilt without it. (Rare: a system
+/// that adds lights before `BuildSystems::Geometry` never gets the default look.)
+pub fn withdraw_default_look(world: &mut World) {
+    let late = world.get_resource::<DefaultLook>().is_some_and(|l| l.sky)
+        && world.query::<&PunctualLight>().iter(world).next().is_some();
+    if !late {
+        return;
+    }
+    let auto_ground = world.resource::<RenderSettings>().ground.mode == GroundMode::Auto;
+    if let Some(mut p) = world.get_resource_mut::<PendingSky>() {
+        p.0 = None;
+    }
+    world.remove_resource::<SkyInfo>();
+    let mut look = world.resource_mut::<DefaultLook>();
+    look.sky = false;
+    let drop_ground = auto_ground && look.ground.take().is_some();
+    world
+        .resource_mut::<BuildNotes>()
+        .0
+        .retain(|n| !(n.starts_with(SKY_NOTE) || (drop_ground && n.starts_with(GROUND_NOTE))));
+    if !drop_ground {
+        return;
+    }
+    let grounds: Vec<Entity> =
+        world.query_filtered::<Entity, With<GroundMarker>>().iter(world).collect();
+    for e in grounds {
+        world.despawn(e);
+    }
+    let placements: Vec<crate::accel::Placement> = world
+        .query::<(&Mesh, &Transform)>()
+        .iter(world)
+        .map(|(m, t)| crate::accel::Placement { mesh: m.0.clone(), transform: t.0 })
+        .collect();
+    let shapes: Vec<ShapeInstance> =
+        world.query::<&Shape>().iter(world).map(|s| s.0.clone()).collect();
+    let instancing = world.resource::<RenderSettings>().instancing;
+    let geometry = crate::accel::SceneGeometry::build_with(&placements, &shapes, instancing);
+    world.insert_resource(Geometry(geometry));
 }
 
 /// A Lambertian plane or disc (normal +Y) with its own material, centred under `centre`.
@@ -209,7 +260,7 @@ fn spawn_ground(world: &mut World, g: GroundPlacement, centre: Vec3) {
         uv_scale: 1.0,
         name: "ground".into(),
     };
-    world.spawn((Shape(shape), Name::new("ground")));
+    world.spawn((Shape(shape), Name::new("ground"), GroundMarker));
 }
 
 /// True when some surface emits without an emission texture (it lights the scene).
@@ -221,9 +272,9 @@ fn lit_by_plain_emission(world: &mut World) -> bool {
     ids.extend(world.query::<&Shape>().iter(world).map(|s| s.0.material));
     let mats = world.resource::<SceneMaterials>();
     let plain = |id: u32| {
-        mats.materials.get(id as usize).is_some_and(|m| {
-            m.emissive_texture.is_none() && m.emissive.iter().any(|c| *c > 0.0)
-        })
+        mats.materials
+            .get(id as usize)
+            .is_some_and(|m| m.emissive_texture.is_none() && m.emissive.iter().any(|c| *c > 0.0))
     };
     ids.into_iter().any(plain)
 }
@@ -244,12 +295,20 @@ fn asset_bounds(world: &mut World) -> Option<(Vec3, Vec3)> {
         let (a, b) = match &s.0.kind {
             ShapeKind::Plane => continue,
             ShapeKind::Sphere { radius } => (Vec3::splat(-radius), Vec3::splat(*radius)),
-            ShapeKind::Disc { radius } => (Vec3::new(-radius, 0.0, -radius), Vec3::new(*radius, 0.0, *radius)),
+            ShapeKind::Disc { radius } => {
+                (Vec3::new(-radius, 0.0, -radius), Vec3::new(*radius, 0.0, *radius))
+            }
             ShapeKind::Box { size } => (-0.5 * *size, 0.5 * *size),
             ShapeKind::HeightField { map, size, height_scale } => {
-                let (mn, mx) = map.samples.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), h| (a.min(*h), b.max(*h)));
+                let (mn, mx) = map
+                    .samples
+                    .iter()
+                    .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), h| (a.min(*h), b.max(*h)));
                 let (y0, y1) = (mn * height_scale, mx * height_scale);
-                (Vec3::new(-0.5 * size.x, y0.min(y1), -0.5 * size.y), Vec3::new(0.5 * size.x, y0.max(y1), 0.5 * size.y))
+                (
+                    Vec3::new(-0.5 * size.x, y0.min(y1), -0.5 * size.y),
+                    Vec3::new(0.5 * size.x, y0.max(y1), 0.5 * size.y),
+                )
             }
         };
         for i in 0..8 {

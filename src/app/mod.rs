@@ -23,8 +23,7 @@ pub use components::*;
 pub use effects::{Effects, MediumEffect};
 pub use exposure_mask::ExposureMask;
 pub use look::{
-    DEFAULT_GROUND_ALBEDO, DefaultLook, GroundMode, GroundPlacement,
-    GroundSettings,
+    DEFAULT_GROUND_ALBEDO, DefaultLook, GroundMarker, GroundMode, GroundPlacement, GroundSettings,
 };
 pub use schedule::{
     Build, BuildSystems, Develop, DevelopSystems, Load, Output, Render, RenderSystems, Stage,
@@ -136,6 +135,13 @@ impl Renderer {
         schedules.add_systems(Build, systems::build_media_system.in_set(BuildSystems::Lights));
         schedules.add_systems(Build, systems::build_sky.in_set(BuildSystems::Geometry));
         schedules.add_systems(Build, systems::choose_camera.in_set(BuildSystems::Camera));
+        schedules.add_systems(
+            Build,
+            look::withdraw_default_look
+                .in_set(BuildSystems::Lights)
+                .before(systems::build_lights)
+                .before(systems::build_media_system),
+        );
         schedules.add_systems(Build, systems::build_lights.in_set(BuildSystems::Lights));
         schedules.add_systems(Build, systems::finish_build.in_set(BuildSystems::Finish));
         schedules.add_systems(Render, systems::trace_pass.in_set(RenderSystems::Trace));

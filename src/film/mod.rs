@@ -11,8 +11,8 @@ mod film;
 mod output;
 
 pub use develop::{
-    Exposure, MIN_MASKED_FRACTION, ParseToneMapError, ToneMap, develop, develop_scaled, exposure_scale,
-    exposure_scale_masked, srgb_oetf,
+    Exposure, MIN_MASKED_FRACTION, ParseToneMapError, ToneMap, develop, develop_scaled,
+    exposure_scale, exposure_scale_masked, srgb_oetf,
 };
 pub use film::{Film, FilmError, NEGATIVE_TOLERANCE, Pixel};
 pub use output::{OutputError, read_exr, write_bytes, write_exr, write_png};

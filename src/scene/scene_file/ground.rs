@@ -23,14 +23,21 @@ pub const GROUND_MODES: [&str; 3] = ["auto", "on", "off"];
 
 /// Range checks on `[ground]`.
 pub(super) fn validate_ground(g: &GroundSection) -> Result<(), K> {
-    let bad = |key: &str, message: String| K::InvalidValue { key: format!("ground.{key}"), message };
+    let bad =
+        |key: &str, message: String| K::InvalidValue { key: format!("ground.{key}"), message };
     if let Some(m) = &g.mode {
         let lower = m.trim().to_ascii_lowercase();
         if lower == "shadow-catcher" || lower == "shadow_catcher" {
-            return Err(bad("mode", "`shadow-catcher` is not implemented yet; use on or off".into()));
+            return Err(bad(
+                "mode",
+                "`shadow-catcher` is not implemented yet; use on or off".into(),
+            ));
         }
         if !GROUND_MODES.contains(&lower.as_str()) {
-            return Err(bad("mode", format!("`{m}` is not a ground mode (expected auto, on or off)")));
+            return Err(bad(
+                "mode",
+                format!("`{m}` is not a ground mode (expected auto, on or off)"),
+            ));
         }
     }
     if let Some(h) = g.height_m.filter(|h| !h.is_finite()) {
