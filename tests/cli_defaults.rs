@@ -178,6 +178,16 @@ fn library_default_look_and_exposure_mask() {
     let s_rel = rel.world().resource::<DevelopedImage>().exposure_scale;
     // Same seed, same image: the ratio is 2^-2 up to f32 round-off (1e-6 relative).
     assert!((s_rel / s_auto - 0.25).abs() < 1e-6, "{s_rel} / {s_auto}");
+    // A scene with its own sky is metered over the whole frame, as before: no mask.
+    let mut own =
+        Renderer::new(RenderSettings { width: 16, height: 12, spp: 1, ..Default::default() });
+    own.set_scene(
+        brume::scene::load_asset(Path::new(&repo("tests/fixtures/good/sky_extras.gltf")))
+            .expect("loads"),
+    );
+    own.run().expect("renders");
+    assert!(own.world().get_resource::<ExposureMask>().is_none(), "own sky: frame metering");
+    assert!(own.world().get_resource::<DefaultLook>().is_none());
     let on = bare_renderer(Exposure::Auto, GroundMode::Auto);
     let g = on.world().resource::<DefaultLook>().ground.expect("auto ground under default sky");
     assert!(g.size_m.is_none() && g.albedo == brume::app::DEFAULT_GROUND_ALBEDO, "{g:?}");

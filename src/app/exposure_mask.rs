@@ -1,7 +1,10 @@
 //! The mask automatic exposure is measured over: pixels whose camera ray hits a surface.
 //!
 //! Pixels that see the background, the sky or the sun disc are left out, so a bright sky
-//! (or a black void) does not set the exposure of the asset in front of it. One pinhole
+//! (or a black void) does not set the exposure of the asset in front of it. The mask is
+//! made for scenes that get the default look ([`super::DefaultLook`]: the default sky or an
+//! added ground); other scenes meter the whole frame as they always have, so their images
+//! do not change. One pinhole
 //! ray through each pixel centre decides (a pixel half on an edge goes with its centre).
 //! An image that is (almost) all background falls back to every pixel (see
 //! [`crate::film::MIN_MASKED_FRACTION`]).
@@ -27,7 +30,11 @@ pub fn exposure_mask_system(
     camera: Option<Res<ActiveCamera>>,
     settings: Res<RenderSettings>,
     pool: Option<Res<WorkerPool>>,
+    look: Option<Res<super::DefaultLook>>,
 ) {
+    if look.is_none() {
+        return;
+    }
     let (Some(geometry), Some(camera)) = (geometry, camera) else { return };
     let (w, h) = (settings.width, settings.height);
     let mut cam = camera.0.clone();

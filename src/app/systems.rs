@@ -720,7 +720,8 @@ pub fn resolve_film(mut commands: Commands, film: Res<FilmBuffer>) {
 /// Develop: exposure, tone map, OETF.
 ///
 /// Automatic exposure (and `--exposure`'s offset from it) is measured over the pixels of
-/// [`super::ExposureMask`] (surfaces, not background or sky) when it is present.
+/// [`super::ExposureMask`] (surfaces, not background or sky) when it is present (scenes
+/// with the default look), else over the whole frame.
 pub fn tone_map_image(
     mut image: ResMut<DevelopedImage>,
     settings: Res<RenderSettings>,

@@ -181,11 +181,18 @@ fn print_defaults(w: &bevy_ecs::world::World) {
         s.width, s.height, s.spp, s.max_depth, s.tone_map
     );
     let exposure = match s.exposure {
-        brume::film::Exposure::Auto => "automatic: the log-average luminance of the surface pixels (not sky or background) → 0.18".to_string(),
+        brume::film::Exposure::Auto => "automatic: the log-average luminance → 0.18".to_string(),
         brume::film::Exposure::Relative(ev) => format!("automatic {ev:+} EV (--exposure)"),
-        brume::film::Exposure::Manual(ev) => format!("absolute {ev} EV, scale 2^EV on film units (--exposure-abs)"),
+        brume::film::Exposure::Manual(ev) => {
+            format!("absolute {ev} EV, scale 2^EV on film units (--exposure-abs)")
+        }
     };
-    println!("  exposure: {exposure}");
+    let metered = if look.is_some() {
+        "over the pixels that see a surface (not the sky, the sun or the background)"
+    } else {
+        "over the whole frame"
+    };
+    println!("  exposure: {exposure}, metered {metered}");
     let sky = if look.is_some_and(|l| l.sky) {
         "the default daylight sky and sun (the scene has no light and no sky; --sky none: the default sun alone)"
     } else {

@@ -28,8 +28,9 @@ pub enum Exposure {
     /// Scale so the log-average luminance `exp(mean ln Y)` becomes 0.18 (Reinhard et al.
     /// 2002, eq. 1–2). Pixels with zero, negative or non-finite luminance are ignored; an
     /// image without any valid pixel uses scale 1. With a mask
-    /// ([`exposure_scale_masked`]: the renderer masks pixels whose camera ray sees the
-    /// background, the sky or the sun disc) only the masked-in pixels count.
+    /// ([`exposure_scale_masked`]: for scenes with the default look the renderer masks out
+    /// pixels whose camera ray sees the background, the sky or the sun disc) only the
+    /// masked-in pixels count.
     #[default]
     Auto,
     /// [`Exposure::Auto`] offset by `ev` stops (`--exposure`): scale `auto · 2^ev`
