@@ -28,7 +28,7 @@ use crate::scene::{Material, ShapeInstance, ShapeKind, SunDesc, SunPosition};
 /// default sky's own ground albedo, so the sky's horizon and the disc agree.
 pub const DEFAULT_GROUND_ALBEDO: f32 = 0.3;
 
-/// Marks the ground entity [`apply_default_look`] spawns.
+/// Marks the ground entity the Build stage's default-look system spawns.
 #[derive(Component, Debug, Clone, Copy)]
 pub struct GroundMarker;
 
@@ -97,7 +97,8 @@ impl GroundSettings {
     }
 }
 
-/// What [`apply_default_look`] added (absent: the system did not run).
+/// What the Build stage's default-look system added (absent: the scene is not bare and
+/// no ground was asked for).
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct DefaultLook {
     /// The default sky and sun were added.
@@ -189,12 +190,12 @@ pub fn apply_default_look(world: &mut World) {
     world.insert_resource(look);
 }
 
-/// Notes [`apply_default_look`] writes (each starts so).
+/// Notes the Build stage's default-look system writes (each starts so).
 const SKY_NOTE: &str = "no light and no sky in the scene: added the default daylight sky";
 const GROUND_NOTE: &str = "added a ground: ";
 
 /// Build (Lights, before the light sampler): when a Build system has added lights after
-/// [`apply_default_look`] chose the default look (a system ordered only before
+/// the Build stage's default-look system chose the default look (a system ordered only before
 /// `BuildSystems::Lights`), the scene is not bare after all: the default sky is withdrawn,
 /// and an automatic ground is removed and the geometry rebuilt without it. (Rare: a system
 /// that adds lights before `BuildSystems::Geometry` never gets the default look.)
