@@ -11,7 +11,7 @@ use super::settings::RenderSettings;
 use crate::Error;
 use crate::accel::{Placement, SceneGeometry};
 use crate::camera::{Camera, CameraProjection};
-use crate::film::{Film, develop, exposure_scale, write_exr, write_png};
+use crate::film::{Film, develop_scaled, exposure_scale_masked, write_exr, write_png};
 use crate::integrator::{PathSettings, SceneView, render_pass};
 use crate::lights::LightSet;
 use crate::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
@@ -21,9 +21,7 @@ use crate::scene::{AlphaMode, Light, LightKind, LoadedScene, Projection};
 /// direct sun is about 100 klux).
 pub const DEFAULT_SUN_LUX: f32 = 100_000.0;
 
-/// The rayon pool the Render stage uses (its size is `--threads`).
-#[derive(Resource, Debug, Clone)]
-pub struct WorkerPool(pub std::sync::Arc<rayon::ThreadPool>);
+pub use super::pool::WorkerPool;
 
 /// Load: turn the [`SceneSource`] into entities and resources.
 pub fn load_scene(world: &mut World) {
@@ -383,6 +381,7 @@ pub fn choose_camera(
     geometry: Res<Geometry>,
     settings: Res<RenderSettings>,
     mut notes: ResMut<BuildNotes>,
+    look: Option<Res<super::DefaultLook>>,
 ) {
     let aspect = settings.width as f32 / settings.height as f32;
     let mut camera = if let Some(c) = over {
@@ -411,7 +410,9 @@ pub fn choose_camera(
             lens: None,
         }
     } else {
-        let (lo, hi) = geometry.0.bounds;
+        // An added ground is not part of the asset: frame what was loaded.
+        let added = look.as_ref().filter(|l| l.ground.is_some()).and_then(|l| l.asset_bounds);
+        let (lo, hi) = added.unwrap_or(geometry.0.bounds);
         Camera::frame_bounds(lo, hi, aspect)
     };
     if let Some(o) = options {
@@ -570,8 +571,10 @@ pub fn finish_build(
     settings: Res<RenderSettings>,
     media: Res<Media>,
     sky_info: Option<Res<SkyInfo>>,
+    look: Option<Res<super::DefaultLook>>,
 ) {
     let g = &geometry.0;
+    let default_sky = look.as_ref().is_some_and(|l| l.sky);
     let mut used = vec![false; materials.0.materials.len()];
     for m in g.materials_used() {
         if let Some(u) = used.get_mut(m as usize) {
@@ -611,8 +614,18 @@ pub fn finish_build(
         alpha: used_mats().any(|m| m.alpha_mode != AlphaMode::Opaque),
         glossy: used_mats().any(|m| m.metallic > 0.0 || m.specular_factor > 0.0),
         unlit: used_mats().any(|m| m.unlit),
-        default_light: punctual.iter().next().is_none()
-            && notes.0.iter().any(|n| n.contains("default sun")),
+        default_light: default_sky
+            || (punctual.iter().next().is_none()
+                && notes.0.iter().any(|n| n.contains("default sun"))),
+        default_sky,
+        ground: look.as_ref().and_then(|l| l.ground).map(|g| {
+            format!(
+                "{} (albedo {}) at height {} m",
+                g.describe_shape(),
+                g.albedo,
+                crate::scene::round_sig(g.height_m, 4)
+            )
+        }),
         media: media
             .0
             .media()
@@ -633,7 +646,9 @@ pub fn finish_build(
             && lights.0.nearest_lamp(glam::Vec3::ZERO).is_some(),
         volume_budget: settings.max_volume_events,
         light_sampler: lights.0.sampler_description(),
-        sky: sky_info.and_then(|s| s.0.clone()),
+        sky: sky_info.and_then(|s| s.0.clone()).map(|s| {
+            if default_sky { format!("default daylight sky (the scene has none): {s}") } else { s }
+        }),
     };
     commands.insert_resource(effects);
     commands.insert_resource(FilmBuffer(Film::new(settings.width, settings.height)));
@@ -701,9 +716,18 @@ pub fn resolve_film(mut commands: Commands, film: Res<FilmBuffer>) {
 }
 
 /// Develop: exposure, tone map, OETF.
-pub fn tone_map_image(mut image: ResMut<DevelopedImage>, settings: Res<RenderSettings>) {
-    image.exposure_scale = exposure_scale(&image.linear, settings.exposure);
-    image.display = develop(&image.linear, settings.exposure, settings.tone_map);
+///
+/// Automatic exposure (and `--exposure`'s offset from it) is measured over the pixels of
+/// [`super::ExposureMask`] (surfaces, not background or sky) when it is present (scenes
+/// with the default look), else over the whole frame.
+pub fn tone_map_image(
+    mut image: ResMut<DevelopedImage>,
+    settings: Res<RenderSettings>,
+    mask: Option<Res<super::ExposureMask>>,
+) {
+    let mask = mask.as_ref().map(|m| m.0.as_slice());
+    image.exposure_scale = exposure_scale_masked(&image.linear, mask, settings.exposure);
+    image.display = develop_scaled(&image.linear, image.exposure_scale, settings.tone_map);
 }
 
 /// Output: write the EXR and the PNG (each atomically).

@@ -32,6 +32,7 @@
 mod assets;
 mod camera;
 mod checks;
+mod ground;
 mod lights;
 mod media;
 mod objects;
@@ -43,6 +44,7 @@ mod unknown;
 
 pub use assets::{AssetEntry, Scale, transform_from};
 pub use camera::{CameraLensOptions, CameraSection, DEFAULT_YFOV_DEG, parse_equirect};
+pub use ground::{GROUND_MODES, GroundSection};
 pub use lights::{
     DEFAULT_ILLUMINANCE, DEFAULT_INTENSITY, DEFAULT_OUTER_CONE_DEG, LightSection, LightType,
 };
@@ -96,6 +98,10 @@ pub struct SceneFile {
     /// `[sun]`: the sun (overrides an asset's sun).
     #[serde(default)]
     pub sun: Option<SunSection>,
+    /// `[ground]`: the ground under a bare asset (a render setting: it is applied by the
+    /// renderer, not loaded into the scene).
+    #[serde(default)]
+    pub ground: Option<GroundSection>,
 }
 
 /// Parses a scene file and builds everything in it: loads every asset (placed with its
