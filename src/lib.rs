@@ -60,6 +60,8 @@ pub mod sampling;
 pub mod scene;
 pub mod sky;
 pub mod spectral;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 
 /// Errors of the pipeline (the CLI prints them as one line and exits non-zero).
 #[derive(Debug, thiserror::Error)]

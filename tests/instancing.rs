@@ -8,24 +8,26 @@ mod common;
 use std::sync::Arc;
 
 use brume::accel::{Instancing, NO_INSTANCE, Placement, SceneGeometry};
-use brume::app::{CameraOverride, DevelopedImage, Geometry, Lights, RenderSettings, Renderer};
+use brume::app::{Geometry, Lights, RenderSettings, Renderer};
 use brume::camera::Camera;
 use brume::geometry::{Ray, spawn_ray};
 use brume::lights::{LightContext, LightSet};
 use brume::material::{EmissiveUnits, MaterialTable};
 use brume::scene::{LoadedScene, Material, MeshData, MeshInstance};
 use brume::spectral::SampledWavelengths;
+use brume::testing::Pcg32;
+use brume::testing::render::TestRender;
 use common::scenes::*;
 use glam::{Mat4, Quat, Vec2, Vec3};
 
-/// xorshift64 in [0, 1).
-struct Rng(u64);
+/// The toolkit's `Pcg32` with the draws the placements use, in [0, 1).
+struct Rng(Pcg32);
 impl Rng {
+    fn new(seed: u64) -> Self {
+        Self(Pcg32::new(seed, 0))
+    }
     fn next(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        self.0.next_f32()
     }
     fn vec(&mut self) -> Vec3 {
         Vec3::new(self.next(), self.next(), self.next())
@@ -135,7 +137,7 @@ fn rays_match_flattened(mesh: Arc<MeshData>) {
     let flat = SceneGeometry::build_with(&placements, &[], Instancing::Off);
     assert_eq!(inst.instance_count(), 100);
     let (lo, hi) = flat.bounds;
-    let mut rng = Rng(0x2545F4914F6CDD1D);
+    let mut rng = Rng::new(0x2545F4914F6CDD1D);
     let (mut hits, mut disagree) = (0usize, 0usize);
     let n = 20_000;
     for _ in 0..n {
@@ -183,7 +185,7 @@ fn rays_match_flattened(mesh: Arc<MeshData>) {
 /// triangle never hit it again, from 1e-3 to 1e6 m (translation and scale both grow).
 #[test]
 fn spawned_rays_do_not_reintersect_instances_across_magnitudes() {
-    let mut rng = Rng(0x9E3779B97F4A7C15);
+    let mut rng = Rng::new(0x9E3779B97F4A7C15);
     for exp in -3..=6 {
         let s = 10f32.powi(exp);
         let mesh = Arc::new(MeshData {
@@ -255,7 +257,7 @@ fn instanced_emitters_are_light_sampled_consistently() {
     assert_eq!(set.emissive_triangle_count(), 3 * tris);
     let lambda = SampledWavelengths::sample_visible(0.37);
     let p = Vec3::new(1.5, 3.0, -2.0);
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let mut checked = 0;
     for _ in 0..4000 {
         let Some(ls) = set.sample(
@@ -308,15 +310,13 @@ fn render(
         instancing,
         ..Default::default()
     };
-    let mut r = Renderer::new(settings);
-    r.world_mut().insert_resource(CameraOverride(camera.clone()));
-    r.set_scene(scene.clone());
-    r.prepare().expect("prepare");
-    let g = &r.world().resource::<Geometry>().0;
-    assert_eq!(g.instance_count() > 0, instancing != Instancing::Off);
-    while r.render_pass().expect("pass") {}
-    r.finish().expect("finish");
-    luminances(&r.world().resource::<DevelopedImage>().linear)
+    TestRender::new(settings)
+        .camera(camera.clone())
+        .run_with(scene.clone(), |r| {
+            let g = &r.world().resource::<Geometry>().0;
+            assert_eq!(g.instance_count() > 0, instancing != Instancing::Off);
+        })
+        .luminances()
 }
 
 /// Two independent renders (own seeds) of the instanced and the flattened scene agree:

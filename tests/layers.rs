@@ -616,12 +616,18 @@ fn layers(doc: &str) -> BTreeMap<String, u32> {
     out
 }
 
+/// The test-support module (`src/testing/`), importable from any layer's unit tests.
+const TEST_SUPPORT: &str = "testing";
+
 /// The imports that point up or sideways in the layer order (and modules the table misses).
 fn layer_violations(edges: &[Edge], layers: &BTreeMap<String, u32>) -> Vec<String> {
     let mut out = Vec::new();
     for e in edges {
         let (a, b) = (top_level(&e.from), top_level(&e.to));
-        if a == b {
+        // `testing` is test support, compiled only under `cfg(test)` or the `testing`
+        // feature: unit tests at every layer import it, and the compiler keeps other code
+        // from it (`cargo build` without the feature fails on such an import).
+        if a == b || b == TEST_SUPPORT {
             continue;
         }
         match (layers.get(&a), layers.get(&b)) {
@@ -735,6 +741,17 @@ fn layer_check_flags_an_upward_import() {
         "{up:?}"
     );
     assert_eq!(layer_violations(&[edge("src/sky/y.rs", "src/film/f.rs")], &l).len(), 1, "sideways");
+}
+
+#[test]
+fn layer_check_lets_unit_tests_import_the_test_toolkit_only() {
+    let l = layers(
+        "<!-- layers -->\n  3  cli  top\n  2  testing  toolkit\n  1  math  leaf\n<!-- /layers -->",
+    );
+    // Any layer may import `testing`; `testing` itself still imports only downwards.
+    assert!(layer_violations(&[edge("src/math/z.rs", "src/testing/chi2.rs")], &l).is_empty());
+    let up = layer_violations(&[edge("src/testing/chi2.rs", "src/cli/x.rs")], &l);
+    assert_eq!(up.len(), 1, "testing → cli points up: {up:?}");
 }
 
 #[test]

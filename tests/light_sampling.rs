@@ -11,24 +11,12 @@ use brume::lights::{LightContext, LightSampler, LightSet};
 use brume::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
 use brume::scene::{Light, LightKind, Material, MeshData};
 use brume::spectral::{
-    LAMBDA_MAX, LAMBDA_MIN, SampledWavelengths, sample_visible_wavelength, visible_wavelength_pdf,
+    LAMBDA_MAX, LAMBDA_MIN, SampledWavelengths, visible_wavelength_pdf,
 };
 use common::chi2::*;
 use glam::{Mat4, Vec2, Vec3};
 
-#[test]
-fn visible_wavelength_sampling_chi2() {
-    let cfg = Chi2Config { n_tests: 1, ..Chi2Config::default() };
-    chi2_interval(
-        "visible_wavelengths",
-        &cfg,
-        (LAMBDA_MIN as f64, LAMBDA_MAX as f64),
-        101,
-        |u, _| Some(sample_visible_wavelength(u.x)),
-        visible_wavelength_pdf,
-    )
-    .assert_ok();
-}
+// The hero wavelength's χ² is `spectral::wavelengths`' unit test `visible_sampling_chi_square`.
 
 #[test]
 fn every_rotated_wavelength_follows_the_visible_pdf() {

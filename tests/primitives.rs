@@ -8,6 +8,7 @@ use std::sync::Arc;
 use brume::accel::{Placement, SceneGeometry};
 use brume::geometry::{Ray, spawn_ray};
 use brume::scene::{MeshData, ShapeInstance, ShapeKind};
+use brume::testing::Pcg32;
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use proptest::prelude::*;
 
@@ -188,14 +189,14 @@ proptest! {
     }
 }
 
-/// xorshift for the seeded loops below.
-struct Rng(u64);
+/// The toolkit's `Pcg32` for the seeded loops below, with the two draws they use.
+struct Rng(Pcg32);
 impl Rng {
+    fn new(seed: u64) -> Self {
+        Self(Pcg32::new(seed, 0))
+    }
     fn f(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        self.0.next_f32()
     }
     fn dir(&mut self) -> Vec3 {
         Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5).normalize_or(Vec3::Y)
@@ -208,7 +209,7 @@ impl Rng {
 /// the chord, and inward rays in a box must reach another face.
 #[test]
 fn spawned_rays_never_rehit_their_shape_across_magnitudes() {
-    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    let mut rng = Rng::new(0x2545_F491_4F6C_DD1D);
     for exp in -3..=6 {
         let s = 10f32.powi(exp);
         for kind_i in 0..4 {
@@ -295,7 +296,7 @@ fn degenerate_and_zero_size_primitives_are_harmless() {
     );
     assert_eq!(g.triangle_count(), 0, "degenerate triangles dropped");
     assert_eq!(g.shape_count(), 0, "zero-size shapes dropped");
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for _ in 0..2000 {
         let o = rng.dir() * 3.0;
         assert!(g.intersect(&Ray::new(o, -o)).is_none(), "a degenerate primitive was hit");

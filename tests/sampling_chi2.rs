@@ -9,6 +9,7 @@ use brume::sampling::*;
 use brume::spectral::SampledSpectrum;
 use common::chi2::*;
 use glam::{Vec2, Vec3};
+use std::f32::consts::TAU;
 
 fn dir(theta: f32, phi: f32) -> Vec3 {
     Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
@@ -181,17 +182,20 @@ fn metal_rough_sample_pdf_eval_consistency() {
             |wi| b.pdf(wo, *wi),
             0.0,
         );
-        // And f equals eval exactly.
+        // And f equals eval, and the pdf equals pdf(), exactly: at the case's wo and, every
+        // other sample, at a random wo over the upper hemisphere.
         let mut rng = Pcg32::new(5, 6);
         for k in 0..5_000 {
+            let wo = if k % 2 == 0 {
+                wo
+            } else {
+                dir(rng.next_f32() * std::f32::consts::FRAC_PI_2, rng.next_f32() * TAU)
+            };
             let u = Vec2::new(rng.next_f32(), rng.next_f32());
             if let Some(s) = b.sample(wo, rng.next_f32(), u) {
-                assert_eq!(
-                    s.f,
-                    b.eval(wo, s.wi),
-                    "{name} sample {k}: f ≠ eval(wo, wi = {:?})",
-                    s.wi
-                );
+                assert_eq!(s.f, b.eval(wo, s.wi), "{name} sample {k}: f ≠ eval({wo:?}, {:?})", s.wi);
+                assert_eq!(s.pdf, b.pdf(wo, s.wi), "{name} sample {k}: pdf at {wo:?}");
+                assert!(s.pdf > 0.0 && s.wi.z > 0.0, "{name} sample {k}: bad sample {s:?}");
             }
         }
     }

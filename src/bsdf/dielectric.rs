@@ -85,17 +85,25 @@ mod tests {
     use super::*;
     use crate::sampling::Sampler;
 
-    /// Directional albedo (reflection + transmission) E[f|cos|/pdf] over `n` samples.
-    fn albedo(b: &DielectricBsdf, wo: Vec3, n: u32) -> f32 {
-        let mut sum = 0.0f64;
+    /// Directional albedo (reflection + transmission) E[f|cos|/pdf] over `n` samples, per
+    /// carried wavelength.
+    fn albedo(b: &DielectricBsdf, wo: Vec3, n: u32) -> [f64; 4] {
+        albedo_of(|ul, u| b.sample(wo, ul, u), n)
+    }
+
+    /// E[f|cos|/pdf] of a sampler over `n` low-discrepancy samples, per wavelength.
+    fn albedo_of(sample: impl Fn(f32, Vec2) -> Option<BsdfSample>, n: u32) -> [f64; 4] {
+        let mut sum = [0.0f64; 4];
         for i in 0..n {
             let mut s = Sampler::new(3, 4, i, 9);
             let (ul, u) = (s.next_1d(), s.next_2d());
-            if let Some(bs) = b.sample(wo, ul, u) {
-                sum += (bs.f[0] * bs.wi.z.abs() / bs.pdf) as f64;
+            if let Some(bs) = sample(ul, u) {
+                for (k, acc) in sum.iter_mut().enumerate() {
+                    *acc += (bs.f[k] * bs.wi.z.abs() / bs.pdf) as f64;
+                }
             }
         }
-        (sum / n as f64) as f32
+        sum.map(|v| v / n as f64)
     }
 
     fn dir(theta: f32) -> Vec3 {
@@ -109,14 +117,20 @@ mod tests {
         let b = DielectricBsdf::new(1.5, 0.0, SampledSpectrum::ONE, false);
         for theta in [0.0f32, 0.5, 1.0, 1.4] {
             for wo in [dir(theta), -dir(theta)] {
-                let mut e = 0.0;
+                let mut e = [0.0f32; 4];
                 for i in 0..200 {
                     let bs = b.sample(wo, (i as f32 + 0.5) / 200.0, Vec2::ZERO).unwrap();
-                    let w = bs.f[0] * bs.wi.z.abs() / bs.pdf;
                     let eta_i = if wo.z > 0.0 { 1.5 } else { 1.0 / 1.5 };
-                    e += if bs.wi.z * wo.z < 0.0 { w * eta_i * eta_i } else { w };
+                    for (k, acc) in e.iter_mut().enumerate() {
+                        let w = bs.f[k] * bs.wi.z.abs() / bs.pdf;
+                        *acc += if bs.wi.z * wo.z < 0.0 { w * eta_i * eta_i } else { w };
+                    }
                 }
-                assert!((e / 200.0 - 1.0).abs() < 1e-4, "θ {theta} wo {wo}: {}", e / 200.0);
+                // Every lane carries its own Fresnel weight; 1e-4 is f32 rounding over 200
+                // terms, far below any lobe-probability error.
+                for (k, e) in e.iter().enumerate() {
+                    assert!((e / 200.0 - 1.0).abs() < 1e-4, "λ{k} θ {theta} wo {wo}: {}", e / 200.0);
+                }
             }
         }
     }
@@ -147,8 +161,10 @@ mod tests {
         // Smooth: the slab's reflectance and transmittance sum to 1 exactly at any angle.
         let smooth = DielectricBsdf::new(1.5, 0.0, SampledSpectrum::ONE, true);
         for theta in [0.1f32, 0.8, 1.3] {
-            let a = albedo(&smooth, dir(theta), 2_000);
-            assert!((a - 1.0).abs() < 1e-4, "smooth θ {theta}: albedo {a}");
+            for (k, a) in albedo(&smooth, dir(theta), 2_000).iter().enumerate() {
+                // Each sample weighs exactly 1 (lobe picked by its Fresnel share): rounding.
+                assert!((a - 1.0).abs() < 1e-4, "smooth θ {theta} λ{k}: albedo {a}");
+            }
         }
         // Rough: the thin wall mirrors its reflection lobe to the far side, so its single-
         // scattering albedo is the F = 1 GGX albedo (0.877 at α = 0.3, checked here against
@@ -156,39 +172,38 @@ mod tests {
         // 1 % covers both estimates' noise and the albedo table's lookup error.
         for alpha in [0.05f32, 0.3, 0.8] {
             let b = DielectricBsdf::new(1.5, alpha, SampledSpectrum::ONE, true);
-            let raw = {
-                let mut sum = 0.0f64;
-                let n = 50_000;
-                for i in 0..n {
-                    let mut s = Sampler::new(3, 4, i, 9);
-                    let (ul, u) = (s.next_1d(), s.next_2d());
-                    if let Some(bs) = b.sample_uncompensated(Vec3::Z, ul, u) {
-                        sum += (bs.f[0] * bs.wi.z.abs() / bs.pdf) as f64;
-                    }
-                }
-                sum / n as f64
-            };
+            let raw = albedo_of(|ul, u| b.sample_uncompensated(Vec3::Z, ul, u), 50_000);
             let want = ggx_albedo_normal_incidence(alpha as f64);
-            assert!((raw - want).abs() < 0.01, "α {alpha}: single scattering {raw}, GGX {want}");
-            let a = albedo(&b, Vec3::Z, 50_000) as f64;
-            assert!((a - 1.0).abs() < 0.01, "α {alpha}: compensated albedo {a}");
+            let a = albedo(&b, Vec3::Z, 50_000);
+            for k in 0..4 {
+                let r = raw[k];
+                assert!((r - want).abs() < 0.01, "α {alpha} λ{k}: single scattering {r}, GGX {want}");
+                assert!((a[k] - 1.0).abs() < 0.01, "α {alpha} λ{k}: compensated albedo {}", a[k]);
+            }
             for theta in [0.6f32, 1.3] {
-                let a = albedo(&b, dir(theta), 50_000) as f64;
-                assert!((a - 1.0).abs() < 0.015, "α {alpha}, θ {theta}: compensated albedo {a}");
+                for (k, a) in albedo(&b, dir(theta), 50_000).iter().enumerate() {
+                    assert!((a - 1.0).abs() < 0.015, "α {alpha}, θ {theta} λ{k}: albedo {a}");
+                }
             }
         }
     }
 
     #[test]
     fn rough_sample_matches_eval_and_pdf() {
-        let b = DielectricBsdf::new(1.5, 0.2, SampledSpectrum::splat(0.9), false);
+        // A tint different in every lane, so a lane mix-up between sample and eval shows.
+        let b = DielectricBsdf::new(1.5, 0.2, SampledSpectrum([0.9, 0.6, 0.3, 0.75]), false);
         for wo in [dir(0.3), dir(1.2), -dir(0.4), -dir(1.0)] {
             for i in 0..500 {
                 let mut s = Sampler::new(1, 1, i, 5);
                 let Some(bs) = b.sample(wo, s.next_1d(), s.next_2d()) else { continue };
                 let (f, p) = (b.eval(wo, bs.wi), b.pdf(wo, bs.wi));
                 assert!((p - bs.pdf).abs() <= 1e-3 * p.max(1e-3), "pdf {p} vs {}", bs.pdf);
-                assert!((f[0] - bs.f[0]).abs() <= 1e-3 * f[0].max(1e-3), "f {f:?} vs {:?}", bs.f);
+                // Same lobe evaluated along two code paths: 1e-3 relative is f32 rounding of
+                // the half-vector and Jacobian, not a modelling difference.
+                for k in 0..4 {
+                    let tol = 1e-3 * f[k].max(1e-3);
+                    assert!((f[k] - bs.f[k]).abs() <= tol, "λ{k}: f {f:?} vs {:?}", bs.f);
+                }
             }
         }
     }

@@ -282,7 +282,7 @@ impl MetalRoughBsdf {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::{Pcg32, Sampler};
+    use crate::sampling::Sampler;
     use proptest::prelude::*;
     use std::f32::consts::{FRAC_PI_2, TAU};
 
@@ -465,27 +465,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn sample_matches_eval_and_pdf_exactly() {
-        let mut rng = Pcg32::new(11, 4);
-        let b = MetalRoughBsdf {
-            specular_color: SampledSpectrum([1.0, 0.8, 1.2, 0.5]),
-            ..MetalRoughBsdf::new(SampledSpectrum([0.9, 0.5, 0.2, 0.7]), 0.4, 0.35)
-        };
-        let mut n_ok = 0;
-        for k in 0..2000 {
-            let wo = dir(rng.next_f32() * FRAC_PI_2, rng.next_f32() * TAU);
-            let (ul, u) = (rng.next_f32(), Vec2::new(rng.next_f32(), rng.next_f32()));
-            if let Some(s) = b.sample(wo, ul, u) {
-                n_ok += 1;
-                assert_eq!(s.f, b.eval(wo, s.wi), "case {k}: f ≠ eval for wo = {wo:?}");
-                assert_eq!(s.pdf, b.pdf(wo, s.wi), "case {k}: pdf mismatch for wo = {wo:?}");
-                assert!(s.pdf > 0.0 && s.wi.z > 0.0, "case {k}: bad sample {s:?}");
-            }
-        }
-        // Only VNDF reflections below the horizon fail; they are a small fraction.
-        assert!(n_ok > 1800, "only {n_ok}/2000 samples succeeded");
-    }
+    // Sample/eval/pdf agreement (exact, over random wo) is `tests/sampling_chi2.rs`'
+    // `metal_rough_sample_pdf_eval_consistency`, beside the χ² of the same cases.
 
     #[test]
     fn degenerate_inputs_are_safe() {

@@ -155,16 +155,7 @@ impl SampledWavelengths {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Tiny deterministic RNG (SplitMix64) so the statistical tests are reproducible.
-    fn splitmix(state: &mut u64) -> f32 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 40) as f32 / (1u64 << 24) as f32
-    }
+    use crate::testing::chi2::{Chi2Config, chi2_interval};
 
     #[test]
     fn visible_constants_match_derivation() {
@@ -239,27 +230,18 @@ mod tests {
 
     #[test]
     fn visible_sampling_chi_square() {
-        // 47 bins of 10 nm, 200 000 samples; expected counts from the exact CDF. With 46
-        // degrees of freedom the 0.999 quantile of χ² is 81.4: a correct sampler fails with
-        // probability 0.1 % (and the seed is fixed, so the test is deterministic).
-        let bins = 47;
-        let n = 200_000;
-        let mut hist = vec![0u32; bins];
-        let mut state = 0x00C0_FFEE_u64;
-        for _ in 0..n {
-            let l = sample_visible_wavelength(splitmix(&mut state));
-            let b = (((l - LAMBDA_MIN) / 10.0) as usize).min(bins - 1);
-            hist[b] += 1;
-        }
-        let mut chi2 = 0.0;
-        for (b, &count) in hist.iter().enumerate() {
-            let lo = LAMBDA_MIN + 10.0 * b as f32;
-            let p = invert_visible_wavelength(lo + 10.0) - invert_visible_wavelength(lo);
-            let e = p as f64 * n as f64;
-            assert!(e > 5.0, "bin {b} expected count {e} too small for χ²");
-            chi2 += (count as f64 - e).powi(2) / e;
-        }
-        assert!(chi2 < 81.4, "χ² = {chi2} with 46 dof (hist {hist:?})");
+        // The shared harness: 101 cells over [360, 830] nm, expected counts by quadrature of
+        // the pdf, pooled below 5, p-value against α = 0.01 (fixed seed: deterministic).
+        let cfg = Chi2Config::default();
+        chi2_interval(
+            "visible_wavelengths",
+            &cfg,
+            (LAMBDA_MIN as f64, LAMBDA_MAX as f64),
+            101,
+            |u, _| Some(sample_visible_wavelength(u.x)),
+            visible_wavelength_pdf,
+        )
+        .assert_ok();
     }
 
     #[test]

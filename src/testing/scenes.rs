@@ -1,10 +1,9 @@
-//! Small analytic scenes built in code for the physics tests.
-
-#![allow(dead_code)]
+//! A builder for tiny analytic test scenes: Lambert materials, flat-shaded spheres,
+//! ground quads, and a scene from meshes and materials.
 
 use std::sync::Arc;
 
-use brume::scene::{LoadedScene, Material, MeshData, MeshInstance};
+use crate::scene::{LoadedScene, Material, MeshData, MeshInstance};
 use glam::{Mat4, Vec2, Vec3};
 
 /// A Lambertian material (no specular lobe: KHR_materials_specular factor 0).
@@ -99,17 +98,4 @@ pub fn scene(meshes: Vec<MeshData>, materials: Vec<Material>) -> LoadedScene {
         materials,
         ..Default::default()
     }
-}
-
-/// Luminance (film Y) of every pixel of a linear Rec.709 image.
-pub fn luminances(linear: &[Vec3]) -> Vec<f64> {
-    linear.iter().map(|c| (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z) as f64).collect()
-}
-
-/// Mean and standard error of the mean.
-pub fn mean_and_se(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (mean, (var / n).sqrt())
 }
