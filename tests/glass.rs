@@ -7,7 +7,8 @@ mod common;
 
 use std::sync::Arc;
 
-use brume::app::{Background, CameraOverride, DevelopedImage, RenderSettings, Renderer};
+use brume::app::{DevelopedImage, RenderSettings};
+use brume::testing::render::TestRender;
 use brume::bsdf::{Bsdf, DielectricBsdf, MetalRoughBsdf, TransmissiveBsdf, fresnel_dielectric};
 use brume::camera::Camera;
 use brume::scene::{
@@ -96,12 +97,8 @@ fn glass(roughness: f32, thick: bool) -> Material {
 fn render(scene: LoadedScene, camera: Camera, spp: u32, size: u32) -> (DevelopedImage, u64) {
     let settings =
         RenderSettings { width: size, height: size, spp, max_depth: 128, ..Default::default() };
-    let mut r = Renderer::new(settings);
-    r.world_mut().insert_resource(CameraOverride(camera));
-    r.world_mut().insert_resource(Background(Vec3::ONE));
-    r.set_scene(scene);
-    let stats = r.run().expect("render");
-    (r.world().resource::<DevelopedImage>().clone(), stats.bad_samples)
+    let out = TestRender::new(settings).camera(camera).background(Vec3::ONE).run(scene);
+    (out.image, out.stats.bad_samples)
 }
 
 /// A glass sphere in a uniform unit environment is invisible: every path that enters

@@ -25,7 +25,8 @@ use brume::testing::render::TestRender;
 const HASHES: &str = "tests/fixtures/image_hashes.txt";
 
 /// The scenes the test covers, relative to the crate root: every `scenes/**/*.toml` and a
-/// few fixtures (the accuracy room, media and skies). `needs_shared` selects those whose
+/// few fixtures (the accuracy room, a Hosek sky, a sun alone; `good/media.toml` is a
+/// parse fixture whose density grid is a placeholder, so it cannot render). `needs_shared` selects those whose
 /// assets live in `../shared`.
 fn scenes(needs_shared: bool) -> Vec<String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -42,7 +43,6 @@ fn scenes(needs_shared: bool) -> Vec<String> {
     out.extend(
         [
             "tests/fixtures/accuracy/room.toml",
-            "tests/fixtures/good/media.toml",
             "tests/fixtures/good/sky_hosek.toml",
             "tests/fixtures/good/sun_only.toml",
         ]

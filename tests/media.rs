@@ -4,7 +4,8 @@
 
 mod common;
 
-use brume::app::{Background, CameraOverride, DevelopedImage, RenderSettings, Renderer};
+use brume::app::{DevelopedImage, RenderSettings, Renderer};
+use brume::testing::render::TestRender;
 use brume::camera::Camera;
 use brume::media::{MediaSet, build_media};
 use brume::sampling::Pcg32;
@@ -155,14 +156,8 @@ fn render(
     settings: RenderSettings,
     bg: Option<Vec3>,
 ) -> (DevelopedImage, u64) {
-    let mut r = Renderer::new(settings);
-    r.world_mut().insert_resource(CameraOverride(camera));
-    if let Some(b) = bg {
-        r.world_mut().insert_resource(Background(b));
-    }
-    r.set_scene(scene);
-    let stats = r.run().expect("render");
-    (r.world().resource::<DevelopedImage>().clone(), stats.bad_samples)
+    let out = TestRender { settings, camera: Some(camera), background: bg }.run(scene);
+    (out.image, out.stats.bad_samples)
 }
 
 /// White furnace: a non-absorbing medium (optical radius 3) around the camera inside a

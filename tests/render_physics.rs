@@ -3,7 +3,8 @@
 
 mod common;
 
-use brume::app::{Background, CameraOverride, DevelopedImage, RenderSettings, Renderer};
+use brume::app::{DevelopedImage, RenderSettings};
+use brume::testing::render::TestRender;
 use brume::camera::Camera;
 use brume::material::NITS_TO_RADIANCE;
 use brume::scene::{Light, LightKind};
@@ -16,15 +17,9 @@ fn render(
     camera: Camera,
     bg: Option<Vec3>,
 ) -> DevelopedImage {
-    let mut r = Renderer::new(settings);
-    r.world_mut().insert_resource(CameraOverride(camera));
-    if let Some(b) = bg {
-        r.world_mut().insert_resource(Background(b));
-    }
-    r.set_scene(scene);
-    let stats = r.run().expect("render");
-    assert_eq!(stats.bad_samples, 0, "the film rejected samples");
-    r.world().resource::<DevelopedImage>().clone()
+    let out = TestRender { settings, camera: Some(camera), background: bg }.run(scene);
+    assert_eq!(out.stats.bad_samples, 0, "the film rejected samples");
+    out.image
 }
 
 /// White furnace: an albedo-1 Lambertian sphere inside a uniform unit environment must
