@@ -315,15 +315,16 @@ fn permute_in_place<T: Copy>(a: &mut [T], perm: &mut [u32]) {
 #[cfg(test)]
 mod tests {
     use super::permute_in_place;
+    use crate::testing::Pcg32;
 
     #[test]
     fn permutes_in_place() {
-        let mut state = 12345u64;
+        let mut rng = Pcg32::new(12345, 0);
         for n in [0usize, 1, 2, 7, 1000] {
+            // A random permutation (Fisher–Yates; the modulo's bias is irrelevant here).
             let mut perm: Vec<u32> = (0..n as u32).collect();
             for i in (1..n).rev() {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                perm.swap(i, (state >> 33) as usize % (i + 1));
+                perm.swap(i, rng.next_u32() as usize % (i + 1));
             }
             let src: Vec<u64> = (0..n as u64).map(|i| i * 10 + 3).collect();
             let mut a = src.clone();
