@@ -19,11 +19,11 @@
 //! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`]. The
 //! accuracy-versus-time study behind `brume accuracy` is [`accuracy`].
 //!
-//! Plugging in a custom system (here, a Develop post-process that halves the image):
+//! Plugging in a custom system (here, a Develop post-process that halves the image;
+//! exposure is metered before post-processing, so the PNG darkens with the EXR):
 //!
 //! ```
-//! use bevy_ecs::prelude::*;
-//! use brume::app::{DevelopSystems, DevelopedImage, RenderSettings, Renderer, Stage};
+//! use brume::prelude::*;
 //!
 //! fn halve(mut image: ResMut<DevelopedImage>) {
 //!     for p in &mut image.linear {
@@ -32,13 +32,45 @@
 //! }
 //!
 //! let mut r = Renderer::new(RenderSettings { width: 4, height: 4, spp: 1, ..Default::default() });
-//! r.set_scene(brume::scene::LoadedScene::default());
+//! r.set_scene(LoadedScene::default());
 //! r.add_systems(Stage::Develop, halve.in_set(DevelopSystems::PostProcess));
 //! r.run().unwrap();
 //! ```
+//!
+//! See `examples/custom_system.rs` (a Build system that adds a light, a Render system that
+//! logs passes, a Develop post-process), `examples/add_fog.rs`, and the table of stages and sets
+//! in [`app::schedule`].
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+
+/// What a program that drives or extends brume needs, in one import:
+/// `use brume::prelude::*;`.
+///
+/// It re-exports the two crates brume's public API is written in, at the versions brume is
+/// built with (`bevy_ecs` 0.20, `glam` 0.34), so a user crate needs no dependency of its
+/// own on them: `brume::prelude::bevy_ecs` and `brume::prelude::glam` (and everything in
+/// `bevy_ecs::prelude`: `Res`, `ResMut`, `Query`, `Commands`, `IntoScheduleConfigs`, ...).
+/// The `#[derive(Resource)]`/`#[derive(Component)]` macros expand to paths under
+/// `bevy_ecs`, so a crate that derives its own resources adds
+/// `bevy_ecs = { version = "0.20", default-features = false, features = ["std"] }` (the
+/// features brume uses, so nothing is rebuilt).
+pub mod prelude {
+    pub use bevy_ecs;
+    pub use bevy_ecs::prelude::*;
+    pub use glam;
+    pub use glam::{Mat4, Vec2, Vec3};
+
+    pub use crate::Error;
+    pub use crate::app::{
+        ActiveCamera, Build, BuildNotes, BuildSystems, CameraOptions, CameraOverride,
+        DevelopSystems, DevelopedImage, Diagnostics, Effects, FilmBuffer, Lights, LoadSystems,
+        Media, OutputSystems, PunctualLight, RenderProgress, RenderSettings, RenderStats,
+        RenderSystems, Renderer, Stage, StopReason,
+    };
+    pub use crate::film::{Exposure, Film, ToneMap};
+    pub use crate::scene::{Light, LightKind, LoadedScene};
+}
 
 pub mod accel;
 pub mod accuracy;

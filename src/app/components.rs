@@ -159,7 +159,8 @@ pub struct DevelopedImage {
     pub linear: Vec<Vec3>,
     /// 8-bit sRGB display image (tone-mapped; this is what the PNG holds).
     pub display: Vec<[u8; 3]>,
-    /// Exposure multiplier applied before tone mapping.
+    /// Exposure multiplier applied before tone mapping, metered in
+    /// [`DevelopSystems::Exposure`](super::DevelopSystems::Exposure) (before post-processing).
     pub exposure_scale: f32,
 }
 
@@ -167,9 +168,24 @@ pub struct DevelopedImage {
 #[derive(Resource, Debug)]
 pub struct PipelineError(pub crate::Error);
 
-/// Notes for `brume info` and the CLI (default light added, camera chosen, ...).
+/// Notes of the Build stage (default light added, camera chosen, ...). Built-in and user
+/// Build systems push to it; [`Diagnostics`] gathers it with the loaders' messages.
 #[derive(Resource, Debug, Default, Clone)]
 pub struct BuildNotes(pub Vec<String>);
+
+/// Every warning and note of a render, for the caller to show: the loaders' warnings
+/// (unsupported extensions, undecodable textures, a missing `.mtl`, ...) and notes
+/// (expected conversions, such as a fog node turned into a medium), then the Build notes
+/// ([`BuildNotes`]). [`Renderer::prepare`](super::Renderer::prepare) fills it after Build;
+/// read it with `renderer.world().resource::<Diagnostics>()` (`brume render` prints it
+/// before the progress bar, `-q` hiding the notes).
+#[derive(Resource, Debug, Default, Clone, PartialEq)]
+pub struct Diagnostics {
+    /// Problems worth fixing in the scene (the render still runs).
+    pub warnings: Vec<String>,
+    /// Things worth knowing, not problems.
+    pub notes: Vec<String>,
+}
 
 /// A flag that stops the render between passes when set (the CLI's Ctrl-C handler sets
 /// it); the image rendered so far is still developed and written.

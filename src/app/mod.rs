@@ -7,7 +7,8 @@
 
 mod components;
 mod effects;
-mod schedule;
+mod scene_setup;
+pub mod schedule;
 mod settings;
 mod systems;
 
@@ -19,8 +20,14 @@ use bevy_ecs::system::ScheduleSystem;
 
 pub use components::*;
 pub use effects::{Effects, MediumEffect};
+pub use scene_setup::{
+    LoadedSceneFile, PendingFog, add_fog, add_fog_medium, apply_render_section,
+    camera_from_scene_file, camera_options_from_scene_file, insert_camera_resources,
+    is_scene_file, load_scene_or_asset, parse_light_sampler, settings_from_scene,
+};
 pub use schedule::{
-    Build, BuildSystems, Develop, DevelopSystems, Load, Output, Render, RenderSystems, Stage,
+    Build, BuildSystems, Develop, DevelopSystems, Load, LoadSystems, Output, OutputSystems,
+    Render, RenderSystems, Stage,
 };
 pub use settings::{
     DEFAULT_HEIGHT, DEFAULT_MAX_DEPTH, DEFAULT_SPP, DEFAULT_WAVELENGTHS_PER_PATH, DEFAULT_WIDTH,
@@ -43,6 +50,8 @@ use crate::scene::LoadedScene;
 #[derive(Debug)]
 pub struct Renderer {
     world: World,
+    /// Load and Build have run ([`Renderer::prepare`]).
+    prepared: bool,
 }
 
 /// Summary of a finished render.
@@ -115,9 +124,15 @@ impl Renderer {
         schedules.configure_sets(Render, (RenderSystems::Trace, RenderSystems::AfterTrace).chain());
         schedules.configure_sets(
             Develop,
-            (DevelopSystems::Resolve, DevelopSystems::PostProcess, DevelopSystems::ToneMap).chain(),
+            (
+                DevelopSystems::Resolve,
+                DevelopSystems::Exposure,
+                DevelopSystems::PostProcess,
+                DevelopSystems::ToneMap,
+            )
+                .chain(),
         );
-        schedules.add_systems(Load, systems::load_scene);
+        schedules.add_systems(Load, systems::load_scene.in_set(LoadSystems::Spawn));
         schedules.add_systems(Build, systems::build_geometry.in_set(BuildSystems::Geometry));
         schedules.add_systems(Build, systems::build_media_system.in_set(BuildSystems::Lights));
         schedules.add_systems(Build, systems::build_sky.in_set(BuildSystems::Geometry));
@@ -126,10 +141,51 @@ impl Renderer {
         schedules.add_systems(Build, systems::finish_build.in_set(BuildSystems::Finish));
         schedules.add_systems(Render, systems::trace_pass.in_set(RenderSystems::Trace));
         schedules.add_systems(Develop, systems::resolve_film.in_set(DevelopSystems::Resolve));
+        schedules.add_systems(Develop, systems::meter_exposure.in_set(DevelopSystems::Exposure));
         schedules.add_systems(Develop, systems::tone_map_image.in_set(DevelopSystems::ToneMap));
-        schedules.add_systems(Output, systems::write_outputs);
+        schedules.add_systems(Output, systems::write_outputs.in_set(OutputSystems::Write));
         world.insert_resource(schedules);
-        Self { world }
+        Self { world, prepared: false }
+    }
+
+    /// A renderer for a `.toml` scene file with all its sections, or a bare asset
+    /// (`.gltf`, `.glb`, `.obj`): loads it now, takes the settings from defaults ← the
+    /// first glTF camera's aspect ratio ← `[render]` ([`settings_from_scene`]), and the
+    /// camera from `[camera]` ([`camera_from_scene_file`], [`camera_options_from_scene_file`]),
+    /// exactly as `brume render FILE` does before its flags. Change settings afterwards
+    /// through `world_mut().resource_mut::<RenderSettings>()`.
+    ///
+    /// ```no_run
+    /// let mut r = brume::app::Renderer::from_scene_file("scenes/platforms.toml")?;
+    /// r.world_mut().resource_mut::<brume::app::RenderSettings>().spp = 4;
+    /// let stats = r.run()?;
+    /// # Ok::<(), brume::Error>(())
+    /// ```
+    pub fn from_scene_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
+        let LoadedSceneFile { file, loaded } = load_scene_or_asset(path.as_ref())?;
+        let settings = settings_from_scene(file.as_ref(), &loaded)?;
+        settings.validate().map_err(Error::Settings)?;
+        let mut r = Self::new(settings);
+        if let Some(f) = &file {
+            let (camera, options) = (camera_from_scene_file(f), camera_options_from_scene_file(f));
+            insert_camera_resources(&mut r.world, camera, options);
+        }
+        r.set_scene(loaded);
+        Ok(r)
+    }
+
+    /// Add fog as `brume render --fog SPEC` does ([`add_fog`]): e.g. `"visibility=300m"`.
+    /// An unbounded fog fills a box around the scene and the camera. Call before running.
+    pub fn add_fog(&mut self, spec: &str) -> Result<&mut Self, Error> {
+        add_fog(&mut self.world, spec)?;
+        Ok(self)
+    }
+
+    /// The warnings and notes of the loaders and of Build (filled by [`Renderer::prepare`];
+    /// empty before it).
+    pub fn diagnostics(&self) -> &Diagnostics {
+        static EMPTY: Diagnostics = Diagnostics { warnings: Vec::new(), notes: Vec::new() };
+        self.world.get_resource::<Diagnostics>().unwrap_or(&EMPTY)
     }
 
     /// The ECS world (resources: settings, film, camera, ...).
@@ -149,7 +205,11 @@ impl Renderer {
         self
     }
 
-    /// Load this asset file in the Load stage.
+    /// Load this file in the Load stage: a bare asset (`.gltf`, `.glb`, `.obj`), or a
+    /// `.toml` scene file with all its sections, whose `[render]` keys then replace the
+    /// settings given to [`Renderer::new`] and whose `[camera]` is used.
+    /// [`Renderer::from_scene_file`] loads at once instead (errors come earlier, and the
+    /// settings can be inspected before running).
     pub fn set_scene_file(&mut self, path: impl Into<std::path::PathBuf>) -> &mut Self {
         self.world.insert_resource(SceneSource::File(path.into()));
         self
@@ -194,12 +254,25 @@ impl Renderer {
         Ok(())
     }
 
-    /// Run Load and Build (validates the settings first).
+    /// Run Load and Build, then gather the [`Diagnostics`]. Validates the settings first and
+    /// checks that the output paths can be written ([`check_writable`](crate::film::check_writable)),
+    /// so a bad `-o` fails before the render, not after it. [`Renderer::run`] calls it
+    /// unless it has run already.
     pub fn prepare(&mut self) -> Result<(), Error> {
-        self.world.resource::<RenderSettings>().validate().map_err(Error::Settings)?;
+        let s = self.world.resource::<RenderSettings>();
+        s.validate().map_err(Error::Settings)?;
+        for p in s.exr.iter().chain(&s.png) {
+            crate::film::check_writable(p)?;
+        }
         self.ensure_pool()?;
         self.run_stage(Load)?;
-        self.run_stage(Build)
+        self.run_stage(Build)?;
+        let report = self.world.get_resource::<LoadReport>().map(|r| r.0.clone()).unwrap_or_default();
+        let build = self.world.resource::<BuildNotes>().0.clone();
+        let notes = report.notes.into_iter().chain(build).collect();
+        self.world.insert_resource(Diagnostics { warnings: report.warnings, notes });
+        self.prepared = true;
+        Ok(())
     }
 
     /// Run one Render pass; returns `true` while samples remain.
@@ -229,7 +302,9 @@ impl Renderer {
         mut on_pass: impl FnMut(&RenderProgress),
     ) -> Result<RenderStats, Error> {
         let call_start = std::time::Instant::now();
-        self.prepare()?;
+        if !self.prepared {
+            self.prepare()?;
+        }
         let (budget, target) = {
             let s = self.world.resource::<RenderSettings>();
             (s.time_budget, s.target_error)

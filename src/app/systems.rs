@@ -11,7 +11,7 @@ use super::settings::RenderSettings;
 use crate::Error;
 use crate::accel::{Placement, SceneGeometry};
 use crate::camera::{Camera, CameraProjection};
-use crate::film::{Film, develop, exposure_scale, write_exr, write_png};
+use crate::film::{Film, develop_with_scale, exposure_scale, write_exr, write_png};
 use crate::integrator::{PathSettings, SceneView, render_pass};
 use crate::lights::LightSet;
 use crate::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
@@ -25,20 +25,23 @@ pub const DEFAULT_SUN_LUX: f32 = 100_000.0;
 #[derive(Resource, Debug, Clone)]
 pub struct WorkerPool(pub std::sync::Arc<rayon::ThreadPool>);
 
-/// Load: turn the [`SceneSource`] into entities and resources.
+/// Load: turn the [`SceneSource`] into entities and resources (a `.toml` file also applies
+/// its `[render]` and `[camera]`), then add the fog queued by [`add_fog`](super::add_fog).
 pub fn load_scene(world: &mut World) {
-    let Some(source) = world.remove_resource::<SceneSource>() else { return };
-    let loaded = match source {
-        SceneSource::File(path) => match crate::scene::load_asset(&path) {
-            Ok(s) => s,
-            Err(e) => {
-                world.insert_resource(PipelineError(Error::Scene(e)));
-                return;
-            }
-        },
-        SceneSource::Loaded(s) => *s,
-    };
-    spawn_scene(world, loaded);
+    if let Some(source) = world.remove_resource::<SceneSource>() {
+        let loaded = match source {
+            SceneSource::File(path) => match super::scene_setup::load_into_world(world, &path) {
+                Ok(s) => s,
+                Err(e) => {
+                    world.insert_resource(PipelineError(e));
+                    return;
+                }
+            },
+            SceneSource::Loaded(s) => *s,
+        };
+        spawn_scene(world, loaded);
+    }
+    super::scene_setup::spawn_pending_fog(world);
 }
 
 /// Spawn the entities of a loaded scene.
@@ -700,10 +703,14 @@ pub fn resolve_film(mut commands: Commands, film: Res<FilmBuffer>) {
     });
 }
 
-/// Develop: exposure, tone map, OETF.
-pub fn tone_map_image(mut image: ResMut<DevelopedImage>, settings: Res<RenderSettings>) {
+/// Develop (exposure set): meter the exposure on the resolved image, before post-processing.
+pub fn meter_exposure(mut image: ResMut<DevelopedImage>, settings: Res<RenderSettings>) {
     image.exposure_scale = exposure_scale(&image.linear, settings.exposure);
-    image.display = develop(&image.linear, settings.exposure, settings.tone_map);
+}
+
+/// Develop: tone map and OETF with the metered exposure.
+pub fn tone_map_image(mut image: ResMut<DevelopedImage>, settings: Res<RenderSettings>) {
+    image.display = develop_with_scale(&image.linear, image.exposure_scale, settings.tone_map);
 }
 
 /// Output: write the EXR and the PNG (each atomically).

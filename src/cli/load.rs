@@ -12,13 +12,8 @@ pub(super) struct Prepared {
 }
 
 pub(super) fn load(path: &Path) -> Result<Prepared, brume::Error> {
-    let is_toml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
-    if is_toml {
-        let (file, loaded) = scene::load_scene_file(path)?;
-        Ok(Prepared { loaded, file: Some(file) })
-    } else {
-        Ok(Prepared { loaded: scene::load_asset(path)?, file: None })
-    }
+    let l = brume::app::load_scene_or_asset(path)?;
+    Ok(Prepared { loaded: l.loaded, file: l.file })
 }
 
 /// A duration: a number with the unit `ms`, `s`, `m` (or `min`) or `h`; a bare number is

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use brume::app::{BuildNotes, RenderSettings};
+use brume::app::RenderSettings;
 use brume::scene::{self, LoadedScene};
 use clap::Args;
 
@@ -140,9 +140,11 @@ pub struct RenderArgs {
     /// between passes near it. Without --spp the sample count is then unbounded.
     #[arg(long = "time")]
     pub time: Option<String>,
-    /// Stop between passes once the estimated relative error (RMS per-pixel standard error
-    /// of luminance / mean luminance) is at most this, e.g. 0.01. Without --spp or --time
-    /// the sample count is capped at 65536.
+    /// Stop between passes once the estimated relative error is at most this, e.g. 0.05:
+    /// the RMS over lit pixels of each pixel's standard error of luminance relative to the
+    /// larger of its own luminance and the image's log-average (so a sun disc or a
+    /// highlight cannot dominate it). Without --spp or --time the sample count is capped at
+    /// 65536.
     #[arg(long = "target-error")]
     pub target_error: Option<f64>,
     /// Wavelengths each path carries: 4 (hero + 3 rotations, default) or 1.
@@ -160,15 +162,16 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     // Installed first, so a Ctrl-C during loading also stops cleanly.
     let signal = brume::app::StopSignal::default();
     install_ctrlc(&signal);
-    let mut prepared = load(&a.scene)?;
-    let mut fit = Vec::new();
-    for spec in &a.fog {
-        let m = scene::parse_fog_spec(spec).map_err(brume::Error::Settings)?;
-        if matches!(m.bounds, scene::BoundsDesc::Infinite) {
-            fit.push(prepared.loaded.media.len());
-        }
-        prepared.loaded.media.push(m);
+    // An output that cannot be written fails now, not after the render.
+    let output = a.output.clone().unwrap_or_else(|| crate::default_output(&a.scene));
+    for p in std::iter::once(&output).chain(&a.exr) {
+        brume::film::check_writable(p)?;
     }
+    let mut fog = Vec::new();
+    for spec in &a.fog {
+        fog.push(scene::parse_fog_spec(spec).map_err(brume::Error::Settings)?);
+    }
+    let mut prepared = load(&a.scene)?;
     apply_sky_flags(&mut prepared.loaded, &a)?;
     if let (Some(b), Some(sky)) = (&a.background, sky_over_background(&prepared.loaded)) {
         eprintln!(
@@ -186,7 +189,6 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     {
         settings.height = (settings.width / 2).max(1);
     }
-    let output = a.output.clone().unwrap_or_else(|| crate::default_output(&a.scene));
     if output.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         settings.exr = Some(output);
     } else {
@@ -200,10 +202,22 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     let budgeted = settings.time_budget.is_some() || settings.target_error.is_some();
     let mut r = renderer_for(prepared, settings, options);
     r.world_mut().insert_resource(signal.clone());
-    if !fit.is_empty() {
-        r.world_mut().insert_resource(brume::app::FitMediaToScene(fit));
+    for m in fog {
+        brume::app::add_fog_medium(r.world_mut(), m);
     }
-    // The renderer counts its budget from its own start: give it what loading left.
+    // Load and Build now, so their warnings and notes come before the progress bar.
+    r.prepare()?;
+    let diagnostics = r.diagnostics();
+    for w in &diagnostics.warnings {
+        eprintln!("warning: {w}");
+    }
+    if !a.quiet {
+        for n in &diagnostics.notes {
+            eprintln!("note: {n}");
+        }
+    }
+    // The renderer counts its budget from its own start: give it what loading and
+    // building left.
     {
         let mut s = r.world_mut().resource_mut::<RenderSettings>();
         if let Some(b) = s.time_budget {
@@ -235,9 +249,6 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     if !a.quiet {
-        for n in &r.world().resource::<BuildNotes>().0 {
-            eprintln!("note: {n}");
-        }
         let samples = w as f64 * h as f64 * stats.samples_per_pixel as f64;
         let t = stats.render_seconds.max(1e-9);
         eprintln!(

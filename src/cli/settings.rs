@@ -1,76 +1,21 @@
 //! Render settings and camera options: defaults ← scene file ← flags, and the renderer.
 
-use brume::app::{CameraOptions, CameraOverride, RenderSettings, Renderer};
+use brume::app::{CameraOptions, RenderSettings, Renderer};
 use brume::camera::Camera;
 use brume::film::{Exposure, ToneMap};
 use brume::scene::{self, Projection};
-use glam::Vec3;
 
 use super::load::{Prepared, parse_aperture, parse_duration, parse_rgb};
 use super::render::RenderArgs;
 
-/// Settings: defaults ← scene file `[render]` ← command-line flags.
+/// Settings: defaults ← scene file `[render]` ([`brume::app::settings_from_scene`], the
+/// library's mapping) ← command-line flags.
 pub(super) fn settings_for(
     p: &Prepared,
     a: Option<&RenderArgs>,
 ) -> Result<RenderSettings, brume::Error> {
-    let mut s = RenderSettings::default();
+    let mut s = brume::app::settings_from_scene(p.file.as_ref(), &p.loaded)?;
     let bad = |m: String| brume::Error::Settings(m);
-    // A glTF camera's aspect ratio sets the default height.
-    if let Some(c) = p.loaded.cameras.first() {
-        if let Projection::Perspective { aspect: Some(ar), .. } = c.projection {
-            if ar.is_finite() && ar > 0.0 {
-                s.height = ((s.width as f32 / ar).round() as u32).max(1);
-            }
-        }
-    }
-    if let Some(f) = &p.file {
-        let r = &f.render;
-        if let Some(v) = r.width {
-            s.width = v;
-        }
-        if let Some(v) = r.height {
-            s.height = v;
-        }
-        if let Some(v) = r.spp {
-            s.spp = v;
-        }
-        if let Some(v) = r.max_depth {
-            s.max_depth = v;
-        }
-        if let Some(v) = r.seed {
-            s.seed = v;
-        }
-        if let Some(t) = r.tone_map {
-            use brume::scene::scene_file::ToneMap as Named;
-            s.tone_map = match t {
-                Named::Clamp => ToneMap::Clamp,
-                Named::Reinhard => ToneMap::Reinhard { white: f32::INFINITY },
-                Named::Aces => ToneMap::Aces,
-                Named::KhronosNeutral => ToneMap::KhronosPbrNeutral,
-            };
-        }
-        if let Some(ev) = r.exposure {
-            s.exposure = Exposure::Manual(ev);
-        }
-        if let Some(n) = r.max_volume_events {
-            s.max_volume_events = n;
-        }
-        if let Some(b) = r.background {
-            s.background = Some(b);
-        }
-        if let Some(u) = &r.emissive_units {
-            s.emissive_units =
-                Some(u.parse().map_err(|e| bad(format!("render.emissive_units: {e}")))?);
-        }
-        if let Some(i) = &r.instancing {
-            s.instancing = i.parse().map_err(|e: String| bad(format!("render.instancing: {e}")))?;
-        }
-        if let Some(v) = &r.light_sampler {
-            s.light_sampler =
-                parse_light_sampler(v).map_err(|e| bad(format!("render.light_sampler: {e}")))?;
-        }
-    }
     if let Some(a) = a {
         if let Some(v) = a.width {
             s.width = v;
@@ -161,12 +106,7 @@ pub(super) fn settings_for(
 pub const TARGET_ERROR_SPP_CAP: u32 = 65536;
 
 pub(super) fn camera_override(p: &Prepared) -> Option<Camera> {
-    let c = p.file.as_ref()?.camera.as_ref()?;
-    let up = c.up.map(Vec3::from).unwrap_or(Vec3::Y);
-    let yfov = c.yfov_deg.unwrap_or(40.0).to_radians();
-    let mut cam = Camera::look_at(Vec3::from(c.position), Vec3::from(c.look_at), up, yfov);
-    cam.source = "scene file [camera]".into();
-    Some(cam)
+    brume::app::camera_from_scene_file(p.file.as_ref()?)
 }
 
 /// Camera options: the scene file's `[camera]` lens keys, overridden by the flags.
@@ -175,13 +115,7 @@ pub(super) fn camera_options(
     a: Option<&RenderArgs>,
 ) -> Result<CameraOptions, brume::Error> {
     let bad = brume::Error::Settings;
-    let mut o = CameraOptions::default();
-    if let Some(c) = p.file.as_ref().and_then(|f| f.camera.as_ref()) {
-        let l = c.lens_options();
-        o.equirect = l.equirect;
-        o.aperture = l.aperture;
-        o.focus_distance_m = Some(l.focus_distance_m);
-    }
+    let mut o = p.file.as_ref().map(brume::app::camera_options_from_scene_file).unwrap_or_default();
     let Some(a) = a else { return Ok(o) };
     if let Some(kind) = &a.camera {
         o.equirect = scene::scene_file::parse_equirect(kind).ok_or_else(|| {
@@ -211,18 +145,12 @@ pub(super) fn renderer_for(
 ) -> Renderer {
     let cam = camera_override(&p);
     let mut r = Renderer::new(settings);
-    if let Some(c) = cam {
-        r.world_mut().insert_resource(CameraOverride(c));
-    }
-    if options != CameraOptions::default() {
-        r.world_mut().insert_resource(options);
-    }
+    brume::app::insert_camera_resources(r.world_mut(), cam, options);
     r.set_scene(p.loaded);
     r
 }
 
 /// A `--light-sampler` / `render.light_sampler` value.
 pub(crate) fn parse_light_sampler(v: &str) -> Result<brume::lights::LightSampler, String> {
-    brume::lights::LightSampler::from_name(v.trim())
-        .ok_or_else(|| format!("`{v}` is not a light sampler (expected bvh, power or uniform)"))
+    brume::app::parse_light_sampler(v)
 }

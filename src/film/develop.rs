@@ -192,7 +192,12 @@ pub fn srgb_oetf(v: f32) -> f32 {
 /// Develop a linear Rec. 709 image (row-major, as from `Film::to_linear_srgb`) into 8-bit
 /// sRGB: clip negatives → exposure → tone map → clamp → OETF → `round(255 v)`.
 pub fn develop(linear_srgb: &[Vec3], exposure: Exposure, tone: ToneMap) -> Vec<[u8; 3]> {
-    let scale = exposure_scale(linear_srgb, exposure);
+    develop_with_scale(linear_srgb, exposure_scale(linear_srgb, exposure), tone)
+}
+
+/// [`develop`] with the exposure multiplier given (as [`exposure_scale`] computes it): the
+/// pipeline meters exposure once, before Develop post-processing, and develops with it.
+pub fn develop_with_scale(linear_srgb: &[Vec3], scale: f32, tone: ToneMap) -> Vec<[u8; 3]> {
     linear_srgb
         .iter()
         .map(|&c| {

@@ -212,35 +212,14 @@ impl Film {
         Ok(())
     }
 
-    /// Relative standard error of the mean image's luminance:
-    /// `sqrt(mean over pixels of Var[Ȳ_p]) / mean over pixels of Ȳ_p`, with Var[Ȳ_p] from
-    /// [`Pixel::mean_y_variance`]. It is the RMS per-pixel standard error relative to the
-    /// image's mean luminance, a single number for a `--target-error` stopping rule (it falls
-    /// as 1/√spp). Returns `f64::INFINITY` when it cannot be estimated (no pixels, a pixel
-    /// with fewer than 2 samples, or zero mean luminance with non-zero variance) and 0 for a
-    /// noiseless black image.
+    /// The error estimate a render can stop on (`--target-error`): the RMS over lit
+    /// pixels of each pixel's standard error relative to the larger of its own luminance and
+    /// the image's log-average luminance; see [`super::error`] for the definition and why a
+    /// few very bright pixels cannot dominate it. Falls as 1/√spp. Returns `f64::INFINITY`
+    /// when it cannot be estimated (no pixels, or a pixel with fewer than 2 samples) and 0
+    /// for an image without light.
     pub fn relative_error_estimate(&self) -> f64 {
-        if self.pixels.is_empty() {
-            return f64::INFINITY;
-        }
-        let mut var_sum = 0.0;
-        let mut mean_sum = 0.0;
-        for p in &self.pixels {
-            let Some(v) = p.mean_y_variance() else {
-                return f64::INFINITY;
-            };
-            var_sum += v;
-            mean_sum += p.mean_y();
-        }
-        let n = self.pixels.len() as f64;
-        let (rms, mean) = ((var_sum / n).sqrt(), mean_sum / n);
-        if mean > 0.0 {
-            rms / mean
-        } else if rms == 0.0 {
-            0.0
-        } else {
-            f64::INFINITY
-        }
+        super::error::relative_error_estimate(self)
     }
 }
 
@@ -296,7 +275,8 @@ mod tests {
         // f64 sums of small integers: exact up to 1e-12.
         assert!(v.is_some_and(|v| (v - 1.0 / 3.0).abs() < 1e-12), "Var[Ȳ] = {v:?}, want 1/3");
         let rel = f.relative_error_estimate();
-        let want = (1.0f64 / 3.0).sqrt() / 2.0;
+        // Every pixel has m = 2 = the key k: E² = (1/3) / (2² + 2²).
+        let want = (1.0f64 / 24.0).sqrt();
         assert!((rel - want).abs() < 1e-12, "relative error {rel}, want {want}");
         assert_eq!(Film::new(1, 1).relative_error_estimate(), f64::INFINITY, "no samples → ∞");
     }

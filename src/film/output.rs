@@ -54,6 +54,14 @@ pub enum OutputError {
         /// Pixels supplied.
         len: usize,
     },
+    /// The path cannot be written (checked before rendering by [`check_writable`]).
+    #[error("cannot write {}: {reason}", path.display())]
+    NotWritable {
+        /// The destination path.
+        path: PathBuf,
+        /// Why (the directory is missing, not writable, or the path is a directory).
+        reason: String,
+    },
     /// The path has no file name (e.g. `/` or `..`).
     #[error("{} is not a file path", path.display())]
     InvalidPath {
@@ -103,6 +111,38 @@ fn write_atomically(
         let _ = d.sync_all();
     }
     result
+}
+
+/// Check, before rendering, that an image can be written to `path`: it names a file (not a
+/// directory), its directory exists, and a file can be created there. The probe is a
+/// temporary file next to `path`, removed at once; `path` itself is not touched (an existing
+/// image stays until the render replaces it atomically).
+pub fn check_writable(path: &Path) -> Result<(), OutputError> {
+    let not = |reason: String| OutputError::NotWritable { path: path.to_path_buf(), reason };
+    let Some(name) = path.file_name() else {
+        return Err(OutputError::InvalidPath { path: path.to_path_buf() });
+    };
+    if path.is_dir() {
+        return Err(not("it is a directory".into()));
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        let why = if dir.exists() { "is not a directory" } else { "does not exist" };
+        return Err(not(format!("the directory {} {why}", dir.display())));
+    }
+    let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let probe = dir.join(format!(".{}.probe-{}-{n}", name.to_string_lossy(), std::process::id()));
+    match OpenOptions::new().write(true).create_new(true).open(&probe) {
+        Ok(f) => {
+            drop(f);
+            let _ = fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(not(format!("cannot create a file in {}: {e}", dir.display()))),
+    }
 }
 
 /// Write `bytes` to `path` atomically (reports, CSV tables, encoded plots).
@@ -245,6 +285,19 @@ mod tests {
         }
         assert_eq!(entries(&dir), vec!["out.png".to_string()], "no temporaries left");
         let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn check_writable_refuses_missing_dirs_and_directories() {
+        let d = scratch("probe");
+        assert!(check_writable(&d.join("x.png")).is_ok(), "a file in an existing directory");
+        assert!(entries(&d).is_empty(), "the probe is removed: {:?}", entries(&d));
+        let missing = check_writable(&d.join("no/such/dir/x.png"));
+        let msg = missing.map_err(|e| e.to_string()).err().unwrap_or_default();
+        assert!(msg.contains("does not exist") && msg.contains("x.png"), "missing dir: {msg}");
+        let dir = check_writable(&d).map_err(|e| e.to_string()).err().unwrap_or_default();
+        assert!(dir.contains("is a directory"), "a directory as the output: {dir}");
+        let _ = fs::remove_dir_all(&d);
     }
 
     #[test]
