@@ -118,8 +118,9 @@ fn target_error_stops_when_reached_and_the_estimate_is_honest() {
     let mut reference =
         room(RenderSettings { spp: stats.samples_per_pixel * 32, seed: 99, ..base.clone() });
     reference.run().expect("reference");
-    let m = brume::accuracy::metrics(&test, &luminance(&reference));
-    let actual = m.rel_mse.sqrt();
+    // The estimate's own quantity (brume::film::error), measured against the reference.
+    let actual = brume::film::error::relative_error_against(16, &test, &luminance(&reference))
+        .unwrap_or(f64::NAN);
     let ratio = stats.error_estimate / actual;
     eprintln!("estimate {} actual {actual} ratio {ratio}", stats.error_estimate);
     // Stated factor: the estimate is within ×/÷ 1.5 of the actual error. It is built from

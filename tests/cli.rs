@@ -203,6 +203,67 @@ fn unwritable_output_fails_without_leaving_files() {
 }
 
 #[test]
+fn unwritable_outputs_fail_before_rendering() {
+    let d = scratch("unwritable-early");
+    let good = d.join("ok.png");
+    // 10⁶ spp of 64×64 would take many minutes: the check must come before the render.
+    let long = ["--width", "64", "--height", "64", "--spp", "1000000"];
+    let triangle = repo("tests/fixtures/good/triangle.gltf");
+    let bad_png = d.join("no/such/dir/x.png");
+    let bad_exr = d.join("missing/x.exr");
+    for (what, args) in [
+        ("-o", vec!["-o", bad_png.to_str().unwrap()]),
+        ("--exr", vec!["-o", good.to_str().unwrap(), "--exr", bad_exr.to_str().unwrap()]),
+    ] {
+        let t = std::time::Instant::now();
+        let mut all = vec!["render", triangle.as_str()];
+        all.extend(long);
+        all.extend(args);
+        let out = brume(&all);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{what}: {stderr}");
+        assert!(
+            stderr.contains("cannot write") && stderr.contains("does not exist"),
+            "{what}: the message says why: {stderr}"
+        );
+        // Generous for a loaded machine; the render itself would take minutes.
+        assert!(t.elapsed().as_secs() < 60, "{what}: failed only after {:?}", t.elapsed());
+    }
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "nothing half-written");
+}
+
+#[test]
+fn render_prints_loader_warnings_and_notes_once_before_rendering() {
+    let d = scratch("warnings");
+    let png = d.join("w.png");
+    let scene = repo("tests/fixtures/good/unsupported_extensions.gltf");
+    let args = ["render", &scene, "--width", "8", "--height", "8", "--spp", "1", "-o"];
+    let run = |quiet: bool| {
+        let mut a = args.to_vec();
+        a.push(png.to_str().unwrap());
+        if quiet {
+            a.push("-q");
+        }
+        let out = brume(&a);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let loud = run(false);
+    let warning = "warning: glTF extension EXT_imaginary_a is not supported";
+    let note = "note: no light in the scene: added the default sun";
+    assert_eq!(loud.matches(warning).count(), 1, "the loader warning once:\n{loud}");
+    assert_eq!(loud.matches(note).count(), 1, "the build note once:\n{loud}");
+    let stats = loud.find("rendered 8x8").unwrap_or(0);
+    assert!(
+        loud.find(warning).is_some_and(|w| w < stats) && loud.find(note).is_some_and(|n| n < stats),
+        "warnings and notes come before the render:\n{loud}"
+    );
+    let quiet = run(true);
+    assert_eq!(quiet.matches(warning).count(), 1, "-q keeps warnings:\n{quiet}");
+    assert!(!quiet.contains("note:"), "-q hides notes:\n{quiet}");
+}
+
+#[test]
 fn bad_flag_values_are_errors() {
     let d = scratch("flags");
     let png = d.join("x.png");

@@ -162,11 +162,7 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     // Installed first, so a Ctrl-C during loading also stops cleanly.
     let signal = brume::app::StopSignal::default();
     install_ctrlc(&signal);
-    // An output that cannot be written fails now, not after the render.
     let output = a.output.clone().unwrap_or_else(|| crate::default_output(&a.scene));
-    for p in std::iter::once(&output).chain(&a.exr) {
-        brume::film::check_writable(p)?;
-    }
     let mut fog = Vec::new();
     for spec in &a.fog {
         fog.push(scene::parse_fog_spec(spec).map_err(brume::Error::Settings)?);
@@ -182,6 +178,11 @@ pub fn render(a: RenderArgs, stderr_is_tty: bool) -> Result<(), brume::Error> {
     }
     let mut settings = settings_for(&prepared, Some(&a))?;
     let options = camera_options(&prepared, Some(&a))?;
+    // An output that cannot be written fails now (after the flags are checked), not after
+    // the render.
+    for p in std::iter::once(&output).chain(&a.exr) {
+        brume::film::check_writable(p)?;
+    }
     // A lat-long panorama is 2:1 unless a height is given.
     if options.equirect
         && a.height.is_none()

@@ -6,27 +6,42 @@
 //! ([`Pixel::mean_y_variance`]):
 //!
 //! ```text
-//! E² = mean over lit pixels of  v_p / (m_p² + k²),     k = exp(mean over lit pixels of ln m_p)
+//! E² = mean over lit pixels of  v_p / (b_p² + k²)
+//!   b_p = mean of m over the lit pixels of p's 8×8 block      (BLOCK)
+//!   k   = exp(mean over lit pixels of ln m_p)                  (the image's key)
 //! ```
 //!
 //! *Lit* pixels are those that received any light (some non-zero sample); an empty
 //! background is certain and does not dilute the mean. `k` is the image's log-average
-//! ("key") luminance, the level automatic exposure maps to mid-grey. So a pixel brighter
-//! than the key counts its error relative to itself (a sun disc or a specular highlight is
-//! judged relative to its own brightness, as the tone map will show it), and a pixel darker
-//! than the key counts its error relative to the key (noise in a shadow is judged as it
-//! shows on the display, not relative to a near-zero value).
+//! luminance, the level automatic exposure maps to mid-grey. So a region brighter than the
+//! key counts its error relative to its own brightness (a sun disc or a specular highlight
+//! is judged as the tone map will show it, relative to itself), and a region darker than the
+//! key counts its error relative to the key (noise in a shadow is judged as it shows on the
+//! display, not relative to a near-zero value).
 //!
-//! Robustness: for non-negative samples `v_p ≤ m_p² · n/(n−1)`, so no pixel contributes
-//! more than about 1 (times its share of the lit pixels) however bright it is. The previous
-//! estimate, `sqrt(mean v_p) / mean m_p`, let a few sun-disc pixels (whose variance is
-//! 10⁸× the rest) decide the number: 96 for a clean sky.
+//! The brightness `b_p` is a block mean rather than the pixel's own `m_p`: a pixel's mean
+//! and its variance estimate come from the same samples and rise together (one bright
+//! sample raises both), so dividing by the pixel's own mean would under-estimate the error
+//! of skewed pixels, by a factor of 1.5 on the test room. An 8×8 block mean is 64 pixels of
+//! samples, nearly free of that correlation, and still local.
+//!
+//! Robustness: a pixel counts relative to its block's brightness, and a very bright pixel
+//! (a sun disc, 10⁸ × the sky) raises that brightness with it: an isolated one contributes
+//! at most `64² · v_p/m_p² ≤ 64² · n/(n−1)` (non-negative samples), divided by the number of
+//! lit pixels, and a disc that covers its block counts like any pixel relative to itself.
+//! So a few such pixels cannot decide the number. The previous estimate,
+//! `sqrt(mean v_p) / mean m_p` ([`rms_over_mean_error`]), let a few sun-disc pixels decide
+//! it: 96 for a clean sky.
 //!
 //! [`measured_relative_error`] is the same quantity measured from two renders with
-//! independent seeds (`(A_p − B_p)²/2` is an unbiased estimate of `v_p`); the validation
-//! table in the README compares the two.
+//! independent seeds (`(A_p − B_p)²/2` is an unbiased estimate of `v_p`), and
+//! [`relative_error_against`] measures it against a converged reference; the validation
+//! table in the README compares them.
 
 use super::film::{Film, Pixel};
+
+/// Side of the square blocks whose mean brightness `b_p` each pixel's error is relative to.
+pub const BLOCK: usize = 8;
 
 /// The error estimate of `film` (see the module docs). `f64::INFINITY` when it cannot be
 /// estimated (no pixels, or a pixel with fewer than 2 samples); 0 for an image without any
@@ -36,60 +51,93 @@ pub fn relative_error_estimate(film: &Film) -> f64 {
     if pixels.is_empty() {
         return f64::INFINITY;
     }
-    let mut mv = Vec::with_capacity(pixels.len());
+    let mut m = Vec::with_capacity(pixels.len());
+    let mut v = Vec::with_capacity(pixels.len());
+    let mut lit = Vec::with_capacity(pixels.len());
     for p in pixels {
-        let Some(v) = p.mean_y_variance() else { return f64::INFINITY };
-        if lit(p) {
-            mv.push((p.mean_y(), v));
-        }
+        let Some(var) = p.mean_y_variance() else { return f64::INFINITY };
+        m.push(p.mean_y());
+        v.push(var);
+        lit.push(is_lit(p));
     }
-    keyed_rms(&mv)
+    keyed_rms(film.width() as usize, &m, &v, &lit)
 }
 
 /// True when the pixel received a non-zero sample.
-fn lit(p: &Pixel) -> bool {
+fn is_lit(p: &Pixel) -> bool {
     p.sum_y() > 0.0
 }
 
-/// `sqrt(mean v / (m² + k²))` over `(m, v)` pairs, with `k` their log-average `m`.
-fn keyed_rms(mv: &[(f64, f64)]) -> f64 {
-    if mv.is_empty() {
+/// `sqrt(mean over lit p of v_p / (b_p² + k²))` on a row-major grid `width` wide (see the
+/// module docs).
+fn keyed_rms(width: usize, m: &[f64], v: &[f64], lit: &[bool]) -> f64 {
+    let n_lit = lit.iter().filter(|l| **l).count();
+    if n_lit == 0 || width == 0 {
         return 0.0;
     }
     let (mut ln_sum, mut n_pos) = (0.0, 0u64);
-    for &(m, _) in mv {
-        if m > 0.0 && m.is_finite() {
-            ln_sum += m.ln();
+    for (&mi, _) in m.iter().zip(lit).filter(|(_, l)| **l) {
+        if mi > 0.0 && mi.is_finite() {
+            ln_sum += mi.ln();
             n_pos += 1;
         }
     }
     if n_pos == 0 {
         // Only non-positive means with variance: nothing to be relative to.
-        return if mv.iter().all(|&(_, v)| v == 0.0) { 0.0 } else { f64::INFINITY };
+        let none = v.iter().zip(lit).all(|(vi, l)| !*l || *vi == 0.0);
+        return if none { 0.0 } else { f64::INFINITY };
     }
     let k = (ln_sum / n_pos as f64).exp();
     let k2 = k * k;
-    let sum: f64 = mv.iter().map(|&(m, v)| v / (m * m + k2)).sum();
-    let e = (sum / mv.len() as f64).sqrt();
+    // Block means over lit pixels.
+    let bw = width.div_ceil(BLOCK);
+    let height = m.len() / width;
+    let bh = height.div_ceil(BLOCK);
+    let mut bsum = vec![(0.0f64, 0u32); bw * bh];
+    for (i, (&mi, _)) in m.iter().zip(lit).enumerate().filter(|(_, (_, l))| **l) {
+        let b = &mut bsum[(i / width / BLOCK) * bw + (i % width) / BLOCK];
+        b.0 += mi;
+        b.1 += 1;
+    }
+    let mut sum = 0.0;
+    for (i, (&vi, _)) in v.iter().zip(lit).enumerate().filter(|(_, (_, l))| **l) {
+        let (s, c) = bsum[(i / width / BLOCK) * bw + (i % width) / BLOCK];
+        let b = s / c.max(1) as f64;
+        sum += vi / (b * b + k2);
+    }
+    let e = (sum / n_lit as f64).sqrt();
     if e.is_finite() { e } else { f64::INFINITY }
 }
 
 /// The quantity [`relative_error_estimate`] estimates, measured from the mean luminances of
-/// two renders `a` and `b` of the same scene and sample count with independent seeds
-/// (row-major, same length): per pixel `v_p = (a_p − b_p)²/2` (the variance of one render's
-/// pixel) and `m_p = (a_p + b_p)/2`; lit pixels are those where either is positive.
-/// `None` when the lengths differ.
-pub fn measured_relative_error(a: &[f64], b: &[f64]) -> Option<f64> {
-    if a.len() != b.len() {
+/// two renders `a` and `b` (row-major, `width` wide, same length) of the same scene and
+/// sample count with independent seeds: per pixel `v_p = (a_p − b_p)²/2` (the variance of
+/// one render's pixel) and `m_p = (a_p + b_p)/2`; lit pixels are those where either is
+/// positive. `None` when the lengths differ or `width` does not divide them.
+pub fn measured_relative_error(width: u32, a: &[f64], b: &[f64]) -> Option<f64> {
+    let w = width as usize;
+    if a.len() != b.len() || w == 0 || a.len() % w != 0 {
         return None;
     }
-    let mv: Vec<(f64, f64)> = a
-        .iter()
-        .zip(b)
-        .filter(|(x, y)| **x > 0.0 || **y > 0.0)
-        .map(|(x, y)| (0.5 * (x + y), 0.5 * (x - y) * (x - y)))
-        .collect();
-    Some(keyed_rms(&mv))
+    let m: Vec<f64> = a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect();
+    let v: Vec<f64> = a.iter().zip(b).map(|(x, y)| 0.5 * (x - y) * (x - y)).collect();
+    let lit: Vec<bool> = a.iter().zip(b).map(|(x, y)| *x > 0.0 || *y > 0.0).collect();
+    Some(keyed_rms(w, &m, &v, &lit))
+}
+
+/// The quantity [`relative_error_estimate`] estimates, measured against a converged
+/// `reference` (mean luminances, row-major, `width` wide, same length): per pixel
+/// `v_p = (t_p − r_p)²` and `m_p = r_p`; lit pixels are those where either is positive.
+/// `None` when the lengths differ or `width` does not divide them. (The reference's own
+/// noise adds to the result in quadrature.)
+pub fn relative_error_against(width: u32, test: &[f64], reference: &[f64]) -> Option<f64> {
+    let w = width as usize;
+    if test.len() != reference.len() || w == 0 || test.len() % w != 0 {
+        return None;
+    }
+    let v: Vec<f64> = test.iter().zip(reference).map(|(t, r)| (t - r) * (t - r)).collect();
+    let lit: Vec<bool> = test.iter().zip(reference).map(|(t, r)| *t > 0.0 || *r > 0.0).collect();
+    Some(keyed_rms(w, reference, &v, &lit))
 }
 
 /// The previous estimate, `sqrt(mean over pixels of v_p) / mean over pixels of m_p`: the
@@ -136,8 +184,8 @@ mod tests {
 
     #[test]
     fn closed_form_on_a_uniform_image() {
-        // Every pixel: Y ∈ {1, 3}, n = 4 → m = 2, v = 1/3; the key k = 2.
-        // E² = (1/3) / (4 + 4) = 1/24.
+        // Every pixel: Y ∈ {1, 3}, n = 4 → m = 2, v = 1/3; the key k = 2 and every block
+        // mean b = 2. E² = (1/3) / (4 + 4) = 1/24.
         let f = film(4, |_| vec![1.0, 3.0, 1.0, 3.0]);
         let e = relative_error_estimate(&f);
         // f64 sums of small integers: exact up to round-off (1e-12).
@@ -154,16 +202,20 @@ mod tests {
         });
         let old = rms_over_mean_error(&f);
         let new = relative_error_estimate(&f);
-        // Typical pixels: v = s²/n = (0.04/3)/4 = 1/300, m = 1, k ≈ 1 → E² ≈ 1/600, E ≈ 0.041;
-        // the sun pixel adds at most (1/3)/1000 to E². So E < 0.05 (the bound this allows).
-        assert!(new < 0.05, "keyed estimate {new} is ruled by the bright pixel");
+        // Typical pixels: v = s²/n = (0.04/3)/4 = 1/300, k ≈ 1. The sun's block (pixels 0..8 of
+        // the single row) has b ≈ 1.25e7, so its pixels add almost nothing, and the sun pixel
+        // v_sun / b² ≈ (1e16/3) / 1.6e14 ≈ 21 over 1000 pixels adds 0.021 to E². The other
+        // 992: E² ≈ 0.992/600. So E ≈ sqrt(0.0017 + 0.021) ≈ 0.15, while the old estimate
+        // is ≈ 18; 0.3 leaves room for round-off and keeps the two far apart.
+        assert!(new < 0.3, "keyed estimate {new} is ruled by the bright pixel");
         // The old estimate is sqrt(v_sun/1000)/(m_sun/1000) ≈ 18: far above 1.
         assert!(old > 10.0, "old estimate {old}: the test scene must show the old problem");
     }
 
     #[test]
     fn empty_background_does_not_dilute() {
-        // Half the pixels never receive light: the estimate is that of the lit half alone.
+        // Half the pixels never receive light: the estimate is that of the lit half alone
+        // (block means are over lit pixels, so the dark half does not lower them either).
         let lit = film(2, |_| vec![1.0, 3.0, 1.0, 3.0]);
         let half = film(4, |i| if i < 2 { vec![1.0, 3.0, 1.0, 3.0] } else { vec![0.0; 4] });
         let (a, b) = (relative_error_estimate(&lit), relative_error_estimate(&half));
@@ -176,7 +228,8 @@ mod tests {
         assert_eq!(relative_error_estimate(&Film::new(0, 0)), f64::INFINITY, "no pixels");
         assert_eq!(relative_error_estimate(&Film::new(2, 1)), f64::INFINITY, "no samples");
         assert_eq!(relative_error_estimate(&film(3, |_| vec![0.0, 0.0])), 0.0, "black image");
-        assert_eq!(measured_relative_error(&[1.0], &[1.0, 2.0]), None, "length mismatch");
+        assert_eq!(measured_relative_error(1, &[1.0], &[1.0, 2.0]), None, "length mismatch");
+        assert_eq!(relative_error_against(2, &[1.0; 3], &[1.0; 3]), None, "width must divide");
     }
 
     #[test]
@@ -187,7 +240,7 @@ mod tests {
         let d = (v / 2.0).sqrt();
         let a = vec![m + d; 4];
         let b = vec![m - d; 4];
-        let measured = measured_relative_error(&a, &b).unwrap_or(f64::NAN);
+        let measured = measured_relative_error(4, &a, &b).unwrap_or(f64::NAN);
         let est = relative_error_estimate(&film(4, |_| vec![1.0, 3.0, 1.0, 3.0]));
         // Same (m, v) per pixel and k = m in both: equal up to round-off.
         assert!((measured - est).abs() < 1e-12, "measured {measured} vs estimate {est}");
