@@ -74,8 +74,9 @@ pub struct RenderSettings {
     /// starts that would end further past the budget than stopping before it. `None` = none.
     pub time_budget: Option<std::time::Duration>,
     /// Stop between passes once [`Film::relative_error_estimate`](crate::film::Film::relative_error_estimate)
-    /// (the RMS per-pixel standard error of luminance over the mean luminance) is at most
-    /// this, in (0, 1]. `None` = none.
+    /// (the RMS over lit pixels of each pixel's standard error of luminance relative to its
+    /// block's brightness or the image's key, winsorised; see [`crate::film::error`]) is at
+    /// most this, in (0, 1]. `None` = none.
     pub target_error: Option<f64>,
     /// Wavelengths each path carries: 4 (hero + 3 stratified rotations, the default) or 1
     /// (the hero only; see [`SampledWavelengths::sample_visible_single`](crate::spectral::SampledWavelengths::sample_visible_single)).

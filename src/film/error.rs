@@ -6,9 +6,10 @@
 //! ([`Pixel::mean_y_variance`]):
 //!
 //! ```text
-//! E² = mean over lit pixels of  v_p / (b_p² + k²)
+//! E² = mean over lit pixels of  min(t_p, t₉₉),   t_p = v_p / (b_p² + k²)
 //!   b_p = mean of m over the lit pixels of p's 8×8 block      (BLOCK)
 //!   k   = exp(mean over lit pixels of ln m_p)                  (the image's key)
+//!   t₉₉ = the 99th percentile of the t_p                        (WINSOR)
 //! ```
 //!
 //! *Lit* pixels are those that received any light (some non-zero sample); an empty
@@ -25,13 +26,17 @@
 //! of skewed pixels, by a factor of 1.5 on the test room. An 8×8 block mean is 64 pixels of
 //! samples, nearly free of that correlation, and still local.
 //!
-//! Robustness: a pixel counts relative to its block's brightness, and a very bright pixel
-//! (a sun disc, 10⁸ × the sky) raises that brightness with it: an isolated one contributes
-//! at most `64² · v_p/m_p² ≤ 64² · n/(n−1)` (non-negative samples), divided by the number of
-//! lit pixels, and a disc that covers its block counts like any pixel relative to itself.
-//! So a few such pixels cannot decide the number. The previous estimate,
+//! Robustness: the terms are winsorised at their 99th percentile ([`WINSOR`]): the noisiest
+//! 1 % of lit pixels (sun-disc edges, fireflies, a highlight on glossy metal) count as much
+//! as the 99th-percentile pixel, no more. A very bright region also raises its block's `b`
+//! with it, so it is judged relative to its own brightness. The previous estimate,
 //! `sqrt(mean v_p) / mean m_p` ([`rms_over_mean_error`]), let a few sun-disc pixels decide
-//! it: 96 for a clean sky.
+//! it: 96 for a clean sky, 29 for a glass candle holder.
+//!
+//! The estimate treats a pixel's samples as independent. For brume's Owen-scrambled Sobol
+//! points the error of the mean is lower than that on smooth integrands, so the estimate
+//! errs on the safe side, most on smooth, well-lit regions (README, "Time and error
+//! budgets", has the measured table).
 //!
 //! [`measured_relative_error`] is the same quantity measured from two renders with
 //! independent seeds (`(A_p − B_p)²/2` is an unbiased estimate of `v_p`), and
@@ -71,9 +76,18 @@ fn is_lit(p: &Pixel) -> bool {
 /// `sqrt(mean over lit p of v_p / (b_p² + k²))` on a row-major grid `width` wide (see the
 /// module docs).
 fn keyed_rms(width: usize, m: &[f64], v: &[f64], lit: &[bool]) -> f64 {
+    match keyed_terms(width, m, v, lit) {
+        Ok(terms) => combine(&terms),
+        Err(special) => special,
+    }
+}
+
+/// Per lit pixel, in order, `v_p / (b_p² + k²)`; `Err(0)` without lit pixels (or without
+/// variance), `Err(∞)` when lit pixels have variance but no positive mean.
+fn keyed_terms(width: usize, m: &[f64], v: &[f64], lit: &[bool]) -> Result<Vec<f64>, f64> {
     let n_lit = lit.iter().filter(|l| **l).count();
     if n_lit == 0 || width == 0 {
-        return 0.0;
+        return Err(0.0);
     }
     let (mut ln_sum, mut n_pos) = (0.0, 0u64);
     for (&mi, _) in m.iter().zip(lit).filter(|(_, l)| **l) {
@@ -85,7 +99,7 @@ fn keyed_rms(width: usize, m: &[f64], v: &[f64], lit: &[bool]) -> f64 {
     if n_pos == 0 {
         // Only non-positive means with variance: nothing to be relative to.
         let none = v.iter().zip(lit).all(|(vi, l)| !*l || *vi == 0.0);
-        return if none { 0.0 } else { f64::INFINITY };
+        return Err(if none { 0.0 } else { f64::INFINITY });
     }
     let k = (ln_sum / n_pos as f64).exp();
     let k2 = k * k;
@@ -99,14 +113,51 @@ fn keyed_rms(width: usize, m: &[f64], v: &[f64], lit: &[bool]) -> f64 {
         b.0 += mi;
         b.1 += 1;
     }
-    let mut sum = 0.0;
-    for (i, (&vi, _)) in v.iter().zip(lit).enumerate().filter(|(_, (_, l))| **l) {
-        let (s, c) = bsum[(i / width / BLOCK) * bw + (i % width) / BLOCK];
-        let b = s / c.max(1) as f64;
-        sum += vi / (b * b + k2);
+    let terms = v
+        .iter()
+        .zip(lit)
+        .enumerate()
+        .filter(|(_, (_, l))| **l)
+        .map(|(i, (&vi, _))| {
+            let (s, c) = bsum[(i / width / BLOCK) * bw + (i % width) / BLOCK];
+            let b = s / c.max(1) as f64;
+            vi / (b * b + k2)
+        })
+        .collect();
+    Ok(terms)
+}
+
+/// The quantile at which the terms are winsorised: terms above the `WINSOR` quantile count
+/// as that quantile (the noisiest 1 % of lit pixels count as the 99th-percentile one).
+pub const WINSOR: f64 = 0.99;
+
+/// `sqrt(mean of the terms winsorised at WINSOR)`, ∞ when not finite.
+fn combine(terms: &[f64]) -> f64 {
+    if terms.is_empty() {
+        return 0.0;
     }
-    let e = (sum / n_lit as f64).sqrt();
+    let mut sorted = terms.to_vec();
+    let rank = ((sorted.len() - 1) as f64 * WINSOR).floor() as usize;
+    let (_, &mut cut, _) = sorted.select_nth_unstable_by(rank, f64::total_cmp);
+    let e = (terms.iter().map(|t| t.min(cut)).sum::<f64>() / terms.len() as f64).sqrt();
     if e.is_finite() { e } else { f64::INFINITY }
+}
+
+/// Per-pixel terms of [`relative_error_estimate`] (row-major; 0 for unlit pixels): where
+/// the error is, for a heat map or a diagnosis. `None` when the estimate is not a mean of
+/// terms (no pixels, a pixel with fewer than 2 samples, no lit pixel).
+pub fn relative_error_terms(film: &Film) -> Option<Vec<f64>> {
+    let pixels = film.pixels();
+    let mut m = Vec::with_capacity(pixels.len());
+    let mut v = Vec::with_capacity(pixels.len());
+    let mut lit = Vec::with_capacity(pixels.len());
+    for p in pixels {
+        v.push(p.mean_y_variance()?);
+        m.push(p.mean_y());
+        lit.push(is_lit(p));
+    }
+    let mut terms = keyed_terms(film.width() as usize, &m, &v, &lit).ok()?.into_iter();
+    Some(lit.iter().map(|&l| if l { terms.next().unwrap_or(0.0) } else { 0.0 }).collect())
 }
 
 /// The quantity [`relative_error_estimate`] estimates, measured from the mean luminances of
@@ -202,12 +253,13 @@ mod tests {
         });
         let old = rms_over_mean_error(&f);
         let new = relative_error_estimate(&f);
-        // Typical pixels: v = s²/n = (0.04/3)/4 = 1/300, k ≈ 1. The sun's block (pixels 0..8 of
-        // the single row) has b ≈ 1.25e7, so its pixels add almost nothing, and the sun pixel
-        // v_sun / b² ≈ (1e16/3) / 1.6e14 ≈ 21 over 1000 pixels adds 0.021 to E². The other
-        // 992: E² ≈ 0.992/600. So E ≈ sqrt(0.0017 + 0.021) ≈ 0.15, while the old estimate
-        // is ≈ 18; 0.3 leaves room for round-off and keeps the two far apart.
-        assert!(new < 0.3, "keyed estimate {new} is ruled by the bright pixel");
+        // Typical pixels: v = s²/n = (0.04/3)/4 = 1/300, k ≈ 1 → terms ≈ 1/600. The sun's
+        // block (pixels 0..8 of the single row) has b ≈ 1.25e7: its 7 other pixels add ~0,
+        // and the sun's own term v_sun / b² ≈ 21 is the largest, above the 99th percentile
+        // (a typical 1/600), so it is winsorised to 1/600. E ≈ sqrt(993/1000 / 600) ≈ 0.041;
+        // 0.05 allows for k ≠ 1 (1.9 %) and is far below what the sun would give unclamped
+        // (sqrt(21/1000) ≈ 0.15).
+        assert!(new < 0.05, "keyed estimate {new} is ruled by the bright pixel");
         // The old estimate is sqrt(v_sun/1000)/(m_sun/1000) ≈ 18: far above 1.
         assert!(old > 10.0, "old estimate {old}: the test scene must show the old problem");
     }
