@@ -288,7 +288,7 @@ mod tests {
     fn measured_matches_estimate_in_expectation() {
         // Two "renders" of a pixel whose one-render variance is exactly v: a = m + d,
         // b = m − d gives (a − b)²/2 = 2d²; with d² = v/2 that is v, and the mean is m.
-        let (m, v) = (2.0f64, 1.0 / 3.0);
+        let (m, v) = (2.0f64, 1.0f64 / 3.0);
         let d = (v / 2.0).sqrt();
         let a = vec![m + d; 4];
         let b = vec![m - d; 4];
