@@ -117,7 +117,7 @@ pub fn markdown(study: &Study, scene: &str) -> String {
     }
     let _ = writeln!(
         s,
-        "relMSE = mean (Y − R)² / R̄², RMSE of luminance Y in film units, bias = (Ȳ − R̄)/R̄, efficiency = 1/(relMSE · t) with t the render time (Load and Build excluded); estimate = the renderer's own relative error estimate (`--target-error`'s quantity), to compare with √relMSE.\n"
+        "relMSE = mean (Y − R)² / R̄², RMSE of luminance Y in film units, bias = (Ȳ − R̄)/R̄, efficiency = 1/(relMSE · t) with t the render time (Load and Build excluded); estimate = the renderer's own relative error estimate (`--target-error`'s quantity: per pixel, relative to its 8×8 block's brightness or the image's key, winsorised at the 99th percentile; not √relMSE, which is relative to the image mean and which a few bright pixels can rule).\n"
     );
     let _ = writeln!(
         s,
