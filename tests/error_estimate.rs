@@ -87,9 +87,7 @@ fn repo(rel: &str) -> PathBuf {
 }
 
 fn shared() -> PathBuf {
-    std::env::var_os("BRUME_SHARED_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo("../shared"))
+    std::env::var_os("BRUME_SHARED_DIR").map(PathBuf::from).unwrap_or_else(|| repo("../shared"))
 }
 
 #[test]

@@ -133,3 +133,39 @@ fn automatic_exposure_is_metered_before_post_processing() {
     let sum = |d: &DevelopedImage| d.display.iter().flatten().map(|&v| v as u32).sum::<u32>();
     assert!(sum(&doubled) > sum(&plain), "the post-process shows in the PNG");
 }
+
+/// The film of platforms.toml at 24×14, 2 spp, with `visibility=50m` fog added either by
+/// [`Renderer::add_fog`] or the way `--fog` did before it (the medium pushed onto the loaded
+/// scene, its index in `FitMediaToScene`).
+fn fogged_film(by_add_fog: bool) -> Vec<Vec3> {
+    let l = brume::app::load_scene_or_asset(&repo("scenes/platforms.toml")).expect("load");
+    let mut s = brume::app::settings_from_scene(l.file.as_ref(), &l.loaded).expect("settings");
+    (s.width, s.height, s.spp) = (24, 14, 2);
+    let mut loaded = l.loaded;
+    let fog = brume::scene::parse_fog_spec("visibility=50m").expect("fog spec");
+    let fit = loaded.media.len();
+    if !by_add_fog {
+        loaded.media.push(fog.clone());
+    }
+    let mut r = Renderer::new(s);
+    let f = l.file.as_ref().expect("a scene file");
+    brume::app::insert_camera_resources(
+        r.world_mut(),
+        brume::app::camera_from_scene_file(f),
+        brume::app::camera_options_from_scene_file(f),
+    );
+    if by_add_fog {
+        brume::app::add_fog_medium(r.world_mut(), fog);
+    } else {
+        r.world_mut().insert_resource(brume::app::FitMediaToScene(vec![fit]));
+    }
+    r.set_scene(loaded);
+    r.run().expect("render");
+    r.world().resource::<FilmBuffer>().0.to_linear_srgb()
+}
+
+#[test]
+fn add_fog_renders_exactly_what_the_flag_did() {
+    // Same media in the same order, the same one fitted: bit-identical images.
+    assert_eq!(fogged_film(true), fogged_film(false), "add_fog vs the old --fog path");
+}

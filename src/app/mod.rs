@@ -22,12 +22,12 @@ pub use components::*;
 pub use effects::{Effects, MediumEffect};
 pub use scene_setup::{
     LoadedSceneFile, PendingFog, add_fog, add_fog_medium, apply_render_section,
-    camera_from_scene_file, camera_options_from_scene_file, insert_camera_resources,
-    is_scene_file, load_scene_or_asset, parse_light_sampler, settings_from_scene,
+    camera_from_scene_file, camera_options_from_scene_file, insert_camera_resources, is_scene_file,
+    load_scene_or_asset, parse_light_sampler, settings_from_scene,
 };
 pub use schedule::{
-    Build, BuildSystems, Develop, DevelopSystems, Load, LoadSystems, Output, OutputSystems,
-    Render, RenderSystems, Stage,
+    Build, BuildSystems, Develop, DevelopSystems, Load, LoadSystems, Output, OutputSystems, Render,
+    RenderSystems, Stage,
 };
 pub use settings::{
     DEFAULT_HEIGHT, DEFAULT_MAX_DEPTH, DEFAULT_SPP, DEFAULT_WAVELENGTHS_PER_PATH, DEFAULT_WIDTH,
@@ -267,7 +267,8 @@ impl Renderer {
         self.ensure_pool()?;
         self.run_stage(Load)?;
         self.run_stage(Build)?;
-        let report = self.world.get_resource::<LoadReport>().map(|r| r.0.clone()).unwrap_or_default();
+        let report =
+            self.world.get_resource::<LoadReport>().map(|r| r.0.clone()).unwrap_or_default();
         let build = self.world.resource::<BuildNotes>().0.clone();
         let notes = report.notes.into_iter().chain(build).collect();
         self.world.insert_resource(Diagnostics { warnings: report.warnings, notes });

@@ -96,8 +96,7 @@ pub fn apply_render_section(s: &mut RenderSettings, r: &RenderSection) -> Result
         s.background = Some(b);
     }
     if let Some(u) = &r.emissive_units {
-        s.emissive_units =
-            Some(u.parse().map_err(|e| bad(format!("render.emissive_units: {e}")))?);
+        s.emissive_units = Some(u.parse().map_err(|e| bad(format!("render.emissive_units: {e}")))?);
     }
     if let Some(i) = &r.instancing {
         s.instancing = i.parse().map_err(|e: String| bad(format!("render.instancing: {e}")))?;
@@ -161,7 +160,11 @@ pub(super) fn load_into_world(
         let mut settings = world.resource_mut::<RenderSettings>();
         apply_render_section(&mut settings, &f.render)?;
         settings.validate().map_err(Error::Settings)?;
-        insert_camera_resources(world, camera_from_scene_file(f), camera_options_from_scene_file(f));
+        insert_camera_resources(
+            world,
+            camera_from_scene_file(f),
+            camera_options_from_scene_file(f),
+        );
     }
     Ok(loaded)
 }

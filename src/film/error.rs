@@ -248,9 +248,13 @@ mod tests {
         // 999 pixels with a 10 % per-sample relative noise, one "sun" pixel 10⁸ times
         // brighter with 100 % noise. The old RMS/mean estimate follows the sun pixel (≫ 1);
         // the keyed estimate stays near the typical pixels' error.
-        let f = film(1000, |i| {
-            if i == 0 { vec![0.0, 2e8, 0.0, 2e8] } else { vec![0.9, 1.1, 0.9, 1.1] }
-        });
+        let f =
+            film(
+                1000,
+                |i| {
+                    if i == 0 { vec![0.0, 2e8, 0.0, 2e8] } else { vec![0.9, 1.1, 0.9, 1.1] }
+                },
+            );
         let old = rms_over_mean_error(&f);
         let new = relative_error_estimate(&f);
         // Typical pixels: v = s²/n = (0.04/3)/4 = 1/300, k ≈ 1 → terms ≈ 1/600. The sun's
