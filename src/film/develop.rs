@@ -219,6 +219,13 @@ pub fn develop(linear_srgb: &[Vec3], exposure: Exposure, tone: ToneMap) -> Vec<[
     develop_scaled(linear_srgb, exposure_scale(linear_srgb, exposure), tone)
 }
 
+/// [`develop`] with the exposure multiplier given (as [`exposure_scale`] or
+/// [`exposure_scale_masked`] compute it): the pipeline meters exposure once, before Develop
+/// post-processing, and develops with it.
+pub fn develop_with_scale(linear_srgb: &[Vec3], scale: f32, tone: ToneMap) -> Vec<[u8; 3]> {
+    develop_scaled(linear_srgb, scale, tone)
+}
+
 /// As [`develop`], with the exposure scale already chosen (see [`exposure_scale_masked`]).
 pub fn develop_scaled(linear_srgb: &[Vec3], scale: f32, tone: ToneMap) -> Vec<[u8; 3]> {
     linear_srgb

@@ -7,12 +7,14 @@
 //! [`Film::to_linear_srgb`] (what the EXR stores, before exposure) → [`develop`] → PNG.
 
 mod develop;
+pub mod error;
 #[allow(clippy::module_inception)]
 mod film;
 
-pub use crate::io::{OutputError, read_exr, write_bytes, write_exr, write_png};
+pub use crate::io::{OutputError, check_writable, read_exr, write_bytes, write_exr, write_png};
 pub use develop::{
     Exposure, MIN_MASKED_FRACTION, ParseToneMapError, ToneMap, develop, develop_scaled,
-    exposure_scale, exposure_scale_masked, srgb_oetf,
+    develop_with_scale, exposure_scale, exposure_scale_masked, srgb_oetf,
 };
+pub use error::{measured_relative_error, relative_error_estimate};
 pub use film::{Film, FilmError, NEGATIVE_TOLERANCE, Pixel};
