@@ -45,6 +45,18 @@
 
 use super::film::{Film, Pixel};
 
+impl Film {
+    /// The error estimate a render can stop on (`--target-error`): the RMS over lit
+    /// pixels of each pixel's standard error relative to the larger of its own luminance and
+    /// the image's log-average luminance; see this module for the definition and why a
+    /// few very bright pixels cannot dominate it. Falls as 1/√spp. Returns `f64::INFINITY`
+    /// when it cannot be estimated (no pixels, or a pixel with fewer than 2 samples) and 0
+    /// for an image without light.
+    pub fn relative_error_estimate(&self) -> f64 {
+        relative_error_estimate(self)
+    }
+}
+
 /// Side of the square blocks whose mean brightness `b_p` each pixel's error is relative to.
 pub const BLOCK: usize = 8;
 
