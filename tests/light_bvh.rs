@@ -49,6 +49,12 @@ fn lamp_quad(c: Vec3, half: f32, material: u32) -> MeshData {
     }
 }
 
+/// A light set of punctual lights only (no geometry, no sky), with `sampler`.
+fn punctual_only(lights: &[Light], sampler: LightSampler) -> LightSet {
+    let materials = MaterialTable::new(vec![], vec![], EmissiveUnits::Nits);
+    LightSet::build_with_sampler(lights, &SceneGeometry::default(), &materials, None, None, sampler)
+}
+
 fn point(intensity: f32, p: Vec3, color: [f32; 3]) -> Light {
     Light {
         name: "p".into(),
@@ -208,26 +214,10 @@ fn bvh_selection_chi2() {
 fn bvh_prefers_the_lights_near_the_shading_point() {
     // The point of the BVH: near a weak lamp it outweighs a strong, distant one, which the
     // power sampler cannot see.
-    let geometry = SceneGeometry::default();
-    let materials = MaterialTable::new(vec![], vec![], EmissiveUnits::Nits);
     let punctual =
         [point(1.0, Vec3::ZERO, [1.0; 3]), point(100.0, Vec3::new(100.0, 0.0, 0.0), [1.0; 3])];
-    let bvh = LightSet::build_with_sampler(
-        &punctual,
-        &geometry,
-        &materials,
-        None,
-        None,
-        LightSampler::Bvh,
-    );
-    let power = LightSet::build_with_sampler(
-        &punctual,
-        &geometry,
-        &materials,
-        None,
-        None,
-        LightSampler::Power,
-    );
+    let bvh = punctual_only(&punctual, LightSampler::Bvh);
+    let power = punctual_only(&punctual, LightSampler::Power);
     // Without the defensive share of the power sampler (tested on its own below).
     let ctx = LightContext { defensive: 0.0, ..LightContext::medium(Vec3::new(0.5, 0.0, 0.0)) };
     // Irradiances 4 and 100/99.5² ≈ 0.0101: the near lamp gets ≈ 99.7 %.
@@ -238,8 +228,7 @@ fn bvh_prefers_the_lights_near_the_shading_point() {
         spot(50.0, Vec3::new(0.0, 2.0, 0.0), Vec3::Y, 0.2, 0.3),
         spot(50.0, Vec3::new(0.0, 2.0, 0.5), -Vec3::Y, 0.2, 0.3),
     ];
-    let bvh =
-        LightSet::build_with_sampler(&spots, &geometry, &materials, None, None, LightSampler::Bvh);
+    let bvh = punctual_only(&spots, LightSampler::Bvh);
     let at = LightContext { defensive: 0.0, ..LightContext::medium(Vec3::ZERO) };
     assert_eq!(bvh.pmf(&at, 0), 0.0);
     assert_eq!(bvh.pmf(&at, 1), 1.0);
@@ -254,17 +243,8 @@ fn bvh_prefers_the_lights_near_the_shading_point() {
 /// behind it: by 4π·HG(g, ±1), (1 + g)/(1 − g)² against (1 − g)/(1 + g)².
 #[test]
 fn phase_lobe_weighs_lights_ahead_of_the_ray() {
-    let (geometry, materials) =
-        (SceneGeometry::default(), MaterialTable::new(vec![], vec![], EmissiveUnits::Nits));
     let punctual = [point(5.0, Vec3::X, [1.0; 3]), point(5.0, -Vec3::X, [1.0; 3])];
-    let bvh = LightSet::build_with_sampler(
-        &punctual,
-        &geometry,
-        &materials,
-        None,
-        None,
-        LightSampler::Bvh,
-    );
+    let bvh = punctual_only(&punctual, LightSampler::Bvh);
     let plain = LightContext { defensive: 0.0, ..LightContext::medium(Vec3::ZERO) };
     assert!((bvh.pmf(&plain, 0) - 0.5).abs() < 1e-6, "no lobe: equal shares");
     let g = 0.7f32;
