@@ -151,6 +151,7 @@ fn estimate(s: &Setup, o: Vec3, d: Vec3, equiangular: bool, n: u32) -> [(f64, f6
         max_volume_events: u32::MAX,
         equiangular,
         lamp_guiding: false,
+        sun_guiding: false,
     };
     let Light::Point { intensity, .. } = s.lights.lights()[0] else { panic!("point light") };
     let mut stats = PathStats::default();

@@ -632,3 +632,36 @@ fn phase_lobe_selection_in_fog_is_unbiased() {
         &render(LightSampler::Uniform, 2),
     );
 }
+
+/// Steering a share of the scattering directions towards the sun in forward-scattering fog
+/// (one-sample MIS with the phase function over the mixture) changes the noise, not the
+/// image: a sun over a floor in an HG g = 0.7 fog box, with multiple scattering, rendered
+/// with and without it. (The noise it saves is measured on fogfield in the performance
+/// docs; on a scene this small the difference is within the two-seed estimate's spread.)
+#[test]
+fn sun_guiding_in_fog_is_unbiased() {
+    let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
+    s.lights.push(Light {
+        name: "sun".into(),
+        kind: LightKind::Directional { illuminance: 3.0 },
+        color: [1.0, 0.95, 0.9],
+        position: Vec3::ZERO,
+        direction: Vec3::new(0.3, -0.5, -1.0).normalize(),
+        range: None,
+    });
+    s.media.push(fog_box(0.3, 0.7));
+    let render = |guiding: bool, seed: u64| {
+        let settings = RenderSettings {
+            width: 32,
+            height: 24,
+            spp: 512,
+            // Several scattering orders: the steering acts from the second on.
+            max_depth: 6,
+            seed,
+            sun_guiding: guiding,
+            ..Default::default()
+        };
+        render_fog(&s, settings, None)
+    };
+    assert_same_mean("sun-guided vs phase sampling", &render(true, 1), &render(false, 2));
+}

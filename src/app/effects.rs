@@ -58,6 +58,8 @@ pub struct Effects {
     pub equiangular: bool,
     /// Scattering directions in media are partly steered towards the nearest lamp.
     pub lamp_guiding: bool,
+    /// Scattering directions in forward-scattering media are partly steered towards the sun.
+    pub sun_guiding: bool,
     /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded).
     pub volume_budget: u32,
     /// The sky, described (None: no sky).
@@ -127,6 +129,9 @@ impl fmt::Display for Effects {
             }
             if self.lamp_guiding {
                 on.push("scattering directions steered towards the nearest lamp (MIS with the phase function)".into());
+            }
+            if self.sun_guiding {
+                on.push("scattering directions in forward-scattering fog partly steered towards the sun (MIS with the phase function)".into());
             }
             match self.volume_budget {
                 u32::MAX => on.push("volume scattering: unbounded".into()),

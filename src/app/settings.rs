@@ -43,6 +43,9 @@ pub struct RenderSettings {
     /// Steer half of the scattering directions in media towards the nearest point or spot
     /// light (default on; see [`crate::integrator::LAMP_GUIDE_SHARE`]).
     pub lamp_guiding: bool,
+    /// Steer a share of the scattering directions in forward-scattering media towards the
+    /// sun (default on; see [`crate::integrator::SUN_GUIDE_SHARE`]).
+    pub sun_guiding: bool,
     /// Whether meshes placed more than once are stored once and instanced through a
     /// two-level BVH (default on; off flattens every copy).
     pub instancing: crate::accel::Instancing,
@@ -96,6 +99,7 @@ impl Default for RenderSettings {
             equiangular: true,
             light_sampler: crate::lights::LightSampler::Bvh,
             lamp_guiding: true,
+            sun_guiding: true,
             instancing: crate::accel::Instancing::On,
             keep_sun_lamp: false,
             sky_table: (crate::sky::SkyTable::DEFAULT_WIDTH, crate::sky::SkyTable::DEFAULT_HEIGHT),

@@ -647,6 +647,13 @@ pub fn finish_build(
         lamp_guiding: settings.lamp_guiding
             && !media.0.is_empty()
             && lights.0.nearest_lamp(glam::Vec3::ZERO).is_some(),
+        sun_guiding: settings.sun_guiding
+            && media
+                .0
+                .media()
+                .iter()
+                .any(|m| m.phase.mean_cosine() >= crate::integrator::SUN_GUIDE_MIN_G)
+            && lights.0.sun_direction().is_some(),
         volume_budget: settings.max_volume_events,
         light_sampler: lights.0.sampler_description(),
         sky: sky_info.and_then(|s| s.0.clone()).map(|s| {
@@ -691,6 +698,7 @@ pub fn trace_pass(
         max_volume_events: settings.max_volume_events,
         equiangular: settings.equiangular,
         lamp_guiding: settings.lamp_guiding,
+        sun_guiding: settings.sun_guiding,
     };
     let first = progress.samples_done;
     let film = &mut film.0;

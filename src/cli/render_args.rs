@@ -47,6 +47,10 @@ pub struct RenderArgs {
     /// phase function alone; for comparisons).
     #[arg(long = "no-lamp-guiding")]
     pub no_lamp_guiding: bool,
+    /// Turn off steering a share of the scattering directions in forward-scattering fog
+    /// towards the sun (the phase function alone; for comparisons).
+    #[arg(long = "no-sun-guiding")]
+    pub no_sun_guiding: bool,
     /// Meshes placed more than once (glTF nodes sharing a mesh, EXT_mesh_gpu_instancing,
     /// scene-file assets placed twice): `on` (default) stores each once and instances it
     /// through a two-level BVH; `off` flattens every copy into one BVH (faster where many

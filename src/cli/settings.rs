@@ -57,6 +57,9 @@ pub(super) fn settings_for(
         if a.no_lamp_guiding {
             s.lamp_guiding = false;
         }
+        if a.no_sun_guiding {
+            s.sun_guiding = false;
+        }
         if let Some(v) = &a.instancing {
             s.instancing = v.parse().map_err(|e: String| bad(format!("--instancing: {e}")))?;
         }

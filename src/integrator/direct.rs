@@ -27,8 +27,17 @@ pub(super) enum Scatter<'a> {
     /// directions is steered to (see [`LAMP_GUIDE_SHARE`]).
     Volume {
         phase: PhaseFunction,
-        guide: Option<Vec3>,
+        guide: Option<Guide>,
     },
+}
+
+/// Where a share of a medium vertex's scattering directions is steered.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Guide {
+    /// Uniform in the polar angle about the unit direction towards the nearest lamp.
+    Lamp(Vec3),
+    /// A Henyey–Greenstein lobe of mean cosine `g` about the unit direction towards the sun.
+    Sun { axis: Vec3, g: f32, share: f32 },
 }
 
 impl Scatter<'_> {
@@ -56,13 +65,18 @@ impl Scatter<'_> {
 #[inline]
 pub(super) fn volume_direction_pdf(
     phase: PhaseFunction,
-    guide: Option<Vec3>,
+    guide: Option<Guide>,
     wo: Vec3,
     wi: Vec3,
 ) -> f32 {
     let p = phase.pdf(wo, wi);
     match guide {
-        Some(axis) => (1.0 - LAMP_GUIDE_SHARE) * p + LAMP_GUIDE_SHARE * uniform_angle_pdf(axis, wi),
+        Some(Guide::Lamp(axis)) => {
+            (1.0 - LAMP_GUIDE_SHARE) * p + LAMP_GUIDE_SHARE * uniform_angle_pdf(axis, wi)
+        }
+        Some(Guide::Sun { axis, g, share }) => {
+            (1.0 - share) * p + share * crate::media::henyey_greenstein(axis.dot(wi), g)
+        }
         None => p,
     }
 }

@@ -8,4 +8,7 @@ mod tracer;
 mod volume;
 
 pub use pass::render_pass;
-pub use path::{LAMP_GUIDE_SHARE, PathSettings, PathStats, RR_START_DEPTH, SceneView, li};
+pub use path::{
+    LAMP_GUIDE_SHARE, PathSettings, PathStats, RR_START_DEPTH, SUN_GUIDE_MIN_G, SUN_GUIDE_SHARE,
+    SceneView, li,
+};

@@ -19,7 +19,10 @@
 //! between two surface events: N = 0 renders attenuation only, N = 1 single scattering.
 
 use super::direct::{Scatter, equiangular_direct, same_side_consistent, sample_direct};
-pub use super::tracer::{LAMP_GUIDE_SHARE, PathSettings, PathStats, SceneView};
+pub use super::tracer::{
+    LAMP_GUIDE_SHARE, PathSettings, PathStats, RR_START_DEPTH, SUN_GUIDE_MIN_G, SUN_GUIDE_SHARE,
+    SceneView,
+};
 use super::tracer::{PathState, Tracer};
 use super::volume::{SegmentView, scatter_in_medium};
 use crate::geometry::{Ray, spawn_ray};
@@ -28,9 +31,6 @@ use crate::material::SurfaceResponse;
 use crate::media::RaySegment;
 use crate::sampling::{Pcg32, Sampler};
 use crate::spectral::{SampledSpectrum, SampledWavelengths};
-
-/// Path depth from which Russian roulette may end paths.
-pub const RR_START_DEPTH: u32 = 5;
 
 /// Most alpha pass-throughs followed along one path segment before giving up (keeps
 /// stacks of transparent quads from looping without bound).
@@ -104,15 +104,17 @@ pub fn li<const MEDIA: bool>(
                     eq_seg.as_ref().map(RaySegment::intervals),
                     &mut rng,
                     |p, mp, sigma_maj, t_maj, rng| {
-                        let p_absorb = mp.sigma_a[0] / sigma_maj[0];
-                        let p_scatter = mp.sigma_s[0] / sigma_maj[0];
-                        let u = rng.next_f32();
-                        if u < p_absorb {
-                            terminated = true;
-                            return false;
-                        }
-                        if u < p_absorb + p_scatter {
-                            // Real scattering: a new path vertex.
+                        // Absorption is taken as a weight, not as an end (survival biasing
+                        // or "implicit capture" in Monte Carlo particle transport; Mitsuba
+                        // 3's volpath does the same): every real collision scatters and the
+                        // throughput takes the albedo, σ_s/σ_t. Ending a path at an
+                        // absorption instead throws away its whole future, and with it
+                        // the higher scattering orders that carry most of a thick fog's
+                        // variance (see the fogfield bench in the performance docs). Roulette at the
+                        // medium vertex then ends paths whose throughput has decayed.
+                        let p_real = (mp.sigma_a[0] + mp.sigma_s[0]) / sigma_maj[0];
+                        if rng.next_f32() < p_real {
+                            // Real collision: a new path vertex.
                             match scatter_in_medium::<MEDIA>(
                                 &mut t, &mut st, &seg, p, mp, t_maj, rng,
                             ) {
@@ -242,17 +244,9 @@ pub fn li<const MEDIA: bool>(
         st.prev_ctx = ctx;
         ray = spawn_ray(sg.p, sg.p_error, sg.ng, wi);
 
-        // Russian roulette on the MIS-normalised throughput with refraction's 1/η'² taken
-        // out (PBR 4e §14.2.3). Its random number is drawn at every bounce, so the sample
-        // dimensions that follow do not depend on whether roulette ran.
         let u_rr = t.sampler.next_1d();
-        let rr_beta = st.beta * st.eta_scale / st.r_u.average();
-        if st.depth >= RR_START_DEPTH && rr_beta.max_component() < 1.0 {
-            let q = (1.0 - rr_beta.max_component()).max(0.0);
-            if u_rr < q {
-                break;
-            }
-            st.beta /= 1.0 - q;
+        if !st.survives_roulette(u_rr) {
+            break;
         }
     }
     st.l

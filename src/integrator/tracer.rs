@@ -17,6 +17,20 @@ use crate::spectral::{SampledSpectrum, SampledWavelengths};
 /// `scenes/streetlamp.toml` (README, "Lamp halos in fog").
 pub const LAMP_GUIDE_SHARE: f32 = 0.5;
 
+/// Share of the scattering directions in a forward-scattering medium drawn from a
+/// Henyey–Greenstein lobe about the sun (g = the medium's mean cosine) instead of the phase
+/// function, MIS-combined with it (one-sample balance heuristic over the mixture). The next
+/// vertex's sun estimate carries the phase function towards the sun; steering some paths
+/// to travel sunwards lowers the spread of that factor over the higher scattering orders.
+/// Chosen by measurement on fogfield (g = 0.7): shares 0.15–0.3 give the same, lowest
+/// error; 0.5 is no better than none, and a lobe narrower or wider than the medium's
+/// (g = 0.9, 0.5) is worse than none.
+pub const SUN_GUIDE_SHARE: f32 = 0.2;
+
+/// Least mean cosine of a medium's phase function for steering towards the sun: below it
+/// the phase function itself spreads paths nearly evenly and the lobe would only cost.
+pub const SUN_GUIDE_MIN_G: f32 = 0.3;
+
 /// Everything the path tracer reads; borrowed from the ECS resources for one pass.
 #[derive(Clone, Copy, Debug)]
 pub struct SceneView<'a> {
@@ -43,6 +57,9 @@ pub struct PathSettings {
     /// Steer a share of the scattering directions in media towards the nearest point or
     /// spot light ([`LAMP_GUIDE_SHARE`]; off: the phase function alone).
     pub lamp_guiding: bool,
+    /// Steer a share of the scattering directions in forward-scattering media towards
+    /// the sun ([`SUN_GUIDE_SHARE`]; off: the phase function alone).
+    pub sun_guiding: bool,
 }
 
 /// Per-thread counters (no atomics in the hot loop).
@@ -72,6 +89,9 @@ pub(super) struct Tracer<'a, 's> {
     pub settings: &'a PathSettings,
 }
 
+/// Path depth from which Russian roulette may end paths.
+pub const RR_START_DEPTH: u32 = 5;
+
 /// What a path carries from vertex to vertex (the locals of PBR 4e §14.2.3's `Li`).
 pub(super) struct PathState {
     /// Radiance gathered so far.
@@ -94,4 +114,23 @@ pub(super) struct PathState {
     pub depth: u32,
     /// Volume scattering events since the last surface event.
     pub volume_events: u32,
+}
+
+impl PathState {
+    /// Russian roulette on the MIS-normalised throughput with refraction's 1/η'² taken out
+    /// (PBR 4e §14.2.3), from depth [`RR_START_DEPTH`] on, at surface and medium vertices
+    /// alike. `u` is drawn at every vertex by the caller, so the sample dimensions that
+    /// follow do not depend on whether roulette ran. Returns false when the path ends.
+    #[inline]
+    pub fn survives_roulette(&mut self, u: f32) -> bool {
+        let rr_beta = self.beta * self.eta_scale / self.r_u.average();
+        if self.depth >= RR_START_DEPTH && rr_beta.max_component() < 1.0 {
+            let q = (1.0 - rr_beta.max_component()).max(0.0);
+            if u < q {
+                return false;
+            }
+            self.beta /= 1.0 - q;
+        }
+        true
+    }
 }

@@ -4,8 +4,8 @@
 
 use glam::Vec3;
 
-use super::direct::{EquiangularMis, Scatter, sample_direct, volume_direction_pdf};
-use super::tracer::{LAMP_GUIDE_SHARE, PathState, Tracer};
+use super::direct::{EquiangularMis, Guide, Scatter, sample_direct, volume_direction_pdf};
+use super::tracer::{LAMP_GUIDE_SHARE, PathState, SUN_GUIDE_MIN_G, SUN_GUIDE_SHARE, Tracer};
 use crate::geometry::Ray;
 use crate::lights::LightContext;
 use crate::media::{MediumPoint, RaySegment};
@@ -46,15 +46,20 @@ pub(super) fn scatter_in_medium<const MEDIA: bool>(
     if st.depth >= settings.max_depth.max(1) || st.volume_events > settings.max_volume_events {
         return None;
     }
-    // Pick the scattering medium by its hero-σ_s share; the event's pdf is T_maj·σ_s,k at
-    // the hero wavelength.
+    // A real collision (probability σ_t/σ_maj at the hero wavelength) scatters off medium k
+    // chosen by its hero-σ_s share, so the event's pdf is T_maj·σ_t·σ_s,k/σ_s at the hero
+    // wavelength, the same decisions' pdf at wavelength λ feeds r_u, and the throughput
+    // takes T_maj·σ_s,k: the albedo σ_s,k/σ_t when the medium is grey (absorption as a
+    // weight; see `li`). A purely absorbing point (σ_s = 0) ends the path.
     let (phase, sigma_s) = mp.choose_scatterer(rng.next_f32());
-    let pdf = t_maj[0] * sigma_s[0];
+    let sigma_t = mp.sigma_a + mp.sigma_s;
+    let share = (sigma_s / mp.sigma_s).map(|v| if v.is_finite() { v } else { 0.0 });
+    let pdf = t_maj[0] * sigma_t[0] * share[0];
     if !(pdf > 0.0) {
         return None;
     }
     st.beta *= t_maj * sigma_s / pdf;
-    st.r_u *= t_maj * sigma_s / pdf;
+    st.r_u *= t_maj * sigma_t * share / pdf;
     if st.beta.is_black() || st.r_u.is_black() {
         return None;
     }
@@ -65,21 +70,35 @@ pub(super) fn scatter_in_medium<const MEDIA: bool>(
         sigma_s,
     });
     let ctx = LightContext::medium(p).with_phase(seg.d, phase.mean_cosine());
-    let guide = if settings.lamp_guiding {
+    let lamp = if settings.lamp_guiding {
         t.scene.lights.nearest_lamp(p).and_then(|q| {
             let axis = (q - p).normalize_or_zero();
-            (axis != Vec3::ZERO).then_some(axis)
+            (axis != Vec3::ZERO).then_some(Guide::Lamp(axis))
         })
     } else {
         None
     };
+    let guide = lamp.or_else(|| {
+        let g = phase.mean_cosine();
+        if settings.sun_guiding && g >= SUN_GUIDE_MIN_G {
+            let share = SUN_GUIDE_SHARE;
+            t.scene.lights.sun_direction().map(|axis| Guide::Sun { axis, g, share })
+        } else {
+            None
+        }
+    });
     let wo = seg.wo;
     st.l += st.beta
         * sample_direct::<MEDIA>(t, rng, &ctx, wo, Scatter::Volume { phase, guide }, st.r_u, eq);
     let u_dir = t.sampler.next_2d();
     let u_guide = t.sampler.next_1d();
     let wi = match guide {
-        Some(axis) if u_guide < LAMP_GUIDE_SHARE => Some(sample_uniform_angle(axis, u_dir)),
+        Some(Guide::Lamp(axis)) if u_guide < LAMP_GUIDE_SHARE => {
+            Some(sample_uniform_angle(axis, u_dir))
+        }
+        Some(Guide::Sun { axis, g, share }) if u_guide < share => {
+            Some(crate::media::sample_henyey_greenstein(-axis, g, u_dir))
+        }
         _ => phase.sample(wo, u_dir).map(|ps| ps.wi),
     }?;
     let pv = phase.eval(wo, wi);
@@ -91,5 +110,9 @@ pub(super) fn scatter_in_medium<const MEDIA: bool>(
     st.r_l = st.r_u / pdf;
     st.prev_ctx = ctx;
     st.specular = false;
+    let u_rr = t.sampler.next_1d();
+    if !st.survives_roulette(u_rr) {
+        return None;
+    }
     Some(Ray::new(p, wi))
 }

@@ -416,6 +416,20 @@ impl LightSet {
         best.1
     }
 
+    /// Unit direction towards the sky's sun (when it is a light), else towards the first
+    /// directional light.
+    pub fn sun_direction(&self) -> Option<Vec3> {
+        if let (Some(sky), Some(_)) = (&self.sky, self.sun_index) {
+            if let Some(sun) = &sky.sun {
+                return Some(sun.direction());
+            }
+        }
+        self.lights.iter().find_map(|l| match l {
+            Light::Directional { w_light, .. } => Some(*w_light),
+            _ => None,
+        })
+    }
+
     /// True when the scene has a point or spot light.
     #[inline]
     pub fn has_positional(&self) -> bool {

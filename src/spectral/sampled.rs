@@ -59,9 +59,14 @@ impl SampledSpectrum {
     pub fn average(&self) -> f32 {
         self.0.iter().sum::<f32>() / N_WAVELENGTHS as f32
     }
-    /// Component-wise exp.
+    /// Component-wise exp. A grey spectrum (all components equal, as in grey fog, where
+    /// most transmittances are taken) costs one `exp`, with the same bits.
     #[inline]
     pub fn exp(self) -> Self {
+        let v = self.0[0];
+        if self.0.iter().all(|&x| x.to_bits() == v.to_bits()) {
+            return Self::splat(v.exp());
+        }
         self.map(f32::exp)
     }
     /// Component-wise sqrt.
