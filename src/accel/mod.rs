@@ -1,6 +1,6 @@
 //! Acceleration structure: a two-level BVH (obvhs compressed-wide BVHs, CWBVH).
 //!
-//! - The **world set** ([`prims::PrimBvh`]) holds, in world space, the triangles of every
+//! - The **world set** (`prims::PrimBvh`) holds, in world space, the triangles of every
 //!   mesh placed once (or flattened by the instancing rule), the bounded analytic shapes,
 //!   and the infinite planes (outside its BVH, tested on every ray: they have no box).
 //! - Each **prototype** is one shared mesh's triangles in its local space, in its own BVH;

@@ -109,7 +109,7 @@ impl Pixel {
         if self.n == 0 { 0.0 } else { self.sum_xyz[1] / self.n as f64 }
     }
 
-    /// Unbiased estimate of Var[Ȳ], the variance of the pixel's mean luminance:
+    /// Unbiased estimate of Var\[Ȳ\], the variance of the pixel's mean luminance:
     /// `s² / n` with the sample variance `s² = (Σ Y² − n Ȳ²) / (n − 1)`; `None` for n < 2.
     #[inline]
     pub fn mean_y_variance(&self) -> Option<f64> {

@@ -28,7 +28,7 @@ pub fn draine(cos_theta: f32, g: f32, alpha: f32) -> f32 {
 }
 
 /// Exact inverse-CDF sample of the Draine lobe about `−wo` (see [`draine`] for the parameter
-/// clamping and [`sample_henyey_greenstein`] for `wo` and `u`).
+/// clamping and [`sample_henyey_greenstein`](super::sample_henyey_greenstein) for `wo` and `u`).
 ///
 /// Method (derived here; Jendersie & d'Eon's supplemental instead solves a quartic in closed
 /// form, which is ill-conditioned for g → 0 and α → 0): write `v = F_HG(cos θ)` for the HG

@@ -22,7 +22,7 @@ pub fn rayleigh(cos_theta: f32) -> f32 {
 /// `μ = cos θ` is `(μ³ + 3μ + 4)/8`; the depressed cubic `μ³ + 3μ + (4 − 8ξ) = 0` has one
 /// real root, which Cardano's formula gives in the cancellation-free hyperbolic form
 /// `μ = −2·sinh(asinh(2 − 4ξ)/3)` (derived here). `wo` and `u` as in
-/// [`sample_henyey_greenstein`].
+/// [`sample_henyey_greenstein`](super::sample_henyey_greenstein).
 pub fn sample_rayleigh(wo: Vec3, u: Vec2) -> Vec3 {
     let wo = sanitize_dir(wo).unwrap_or(Vec3::Z);
     let (omc, opc) = rayleigh_sample_terms(clamp_unit(u.x));

@@ -2,9 +2,10 @@
 //! exponential Mie (aerosol) layer and an absorbing ozone tent, lit by the extraterrestrial
 //! sun. Two solutions of the same radiative transfer:
 //!
-//! - [`reference`]: a brute-force spectral Monte Carlo volumetric path tracer (delta / ratio
-//!   tracking against a per-segment majorant through the spherical shell, NEE to the sun,
-//!   unbounded multiple scattering, Lambertian ground). It is the ground truth, and slow.
+//! - [`reference`](mod@reference): a brute-force spectral Monte Carlo volumetric path
+//!   tracer (delta / ratio tracking against a per-segment majorant through the spherical
+//!   shell, NEE to the sun, unbounded multiple scattering, Lambertian ground). It is the
+//!   ground truth, and slow.
 //! - [`lut`] + [`sky`]: the fast table of Hillaire 2020 ("A Scalable and Production Ready Sky
 //!   and Atmosphere Rendering Technique", EGSR 2020): a transmittance LUT, a multiple-
 //!   scattering LUT (§5.2, eqs. 5–10) and a per-direction ray march of single scattering plus
