@@ -2,7 +2,7 @@
 //! packed scene (watertight test, BVH-ordered triangles) against bare obvhs
 //! (its own Möller–Trumbore test through `primitive_indices`) on the same rays.
 //!
-//! Run: `cargo bench --bench bvh`. Results are recorded in the README.
+//! Run: `cargo bench --bench bvh`. Results are recorded in `docs/performance.md`.
 
 use std::sync::{Arc, LazyLock};
 use std::time::Duration;

@@ -4,7 +4,7 @@
 //!
 //! Run: `cargo bench --bench heightfield` (a few samples: the triangle build is seconds).
 //! The memory figures are printed once (bytes from element counts,
-//! `SceneGeometry::memory_bytes`). Results are recorded in the README.
+//! `SceneGeometry::memory_bytes`). Results are recorded in `docs/performance.md`.
 
 use std::path::Path;
 use std::sync::{Arc, LazyLock};

@@ -5,7 +5,7 @@
 //!
 //! Run: `cargo bench --bench instancing` (a few samples: the flattened build is seconds).
 //! The memory figures are printed once (bytes from element counts,
-//! `SceneGeometry::memory_bytes`). Results are recorded in the README.
+//! `SceneGeometry::memory_bytes`). Results are recorded in `docs/performance.md`.
 
 use std::sync::{Arc, LazyLock};
 

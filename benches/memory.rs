@@ -11,7 +11,7 @@
 //! Run: `cargo bench --bench memory` (release build; about 10 s), or with a triangle count
 //! and a repeat count: `cargo bench --bench memory -- 4000000 3`. `BRUME_COMPARE=/path/to/
 //! other/brume` runs that binary too, interleaved with this one on the same file, for
-//! before/after tables; `--keep` leaves the .glb in place. Numbers are recorded in the README's Performance section.
+//! before/after tables; `--keep` leaves the .glb in place. Numbers are recorded in `docs/performance.md`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -2,7 +2,7 @@
 //! (from ../shared/assets; skipped when absent), and 1- vs 2-thread scaling, at
 //! 256×256 and 8 spp per measurement.
 //!
-//! Run: `cargo bench --bench render`. Results are recorded in the README.
+//! Run: `cargo bench --bench render`. Results are recorded in `docs/performance.md`.
 
 use std::path::PathBuf;
 

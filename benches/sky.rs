@@ -2,7 +2,7 @@
 //! table (the seed's "stored sky data"), table build time per resolution, table sampling,
 //! and lookups and table builds of lat-long environment maps. The error each table size
 //! costs is measured in `tests/sky.rs` (`sky_table_reconstruction_error`) and tabulated in
-//! the README.
+//! `docs/sky.md`.
 //!
 //! The physical atmosphere: building its Hillaire tables (transmittance + multiple
 //! scattering, per atmosphere) and the 256×128 sky table (one ray march per cell, per sun).

@@ -3,7 +3,7 @@
 //! seeds ([`brume::film::measured_relative_error`]): within ×/÷ 1.5 on the shipped scenes
 //! (always run) and on three shared assets (`#[ignore]`d: they need `../shared`; run them
 //! with `BRUME_SHARED_DIR=/path/to/shared cargo test --release --test error_estimate --
-//! --ignored --nocapture`, which also prints the README's table).
+//! --ignored --nocapture`, which also prints the table in `docs/budgets.md`).
 
 use std::path::{Path, PathBuf};
 
@@ -110,7 +110,7 @@ fn estimate_matches_measured_error_on_shared_assets() {
             // The helmet's smooth, sky-lit metal is where Owen-scrambled Sobol points beat
             // independent samples most: the estimate (independent samples) errs on the safe
             // side by 1.6× at 16 spp and 1.9× at 64 spp. Allowed up to 2.2× over, never
-            // under by more than 1.5×; README "Time and error budgets" says so.
+            // under by more than 1.5×; `docs/budgets.md` says so.
             over: 2.2,
             ..validate(
                 "DamagedHelmet --sky hosek-wilkie",

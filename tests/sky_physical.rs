@@ -24,17 +24,17 @@ fn lam(l: f32) -> SampledWavelengths {
 const K_SIGMA: f64 = 4.0;
 
 /// Discretisation allowance of the table, relative to the total radiance: the 256×128 sky
-/// table's bilinear reconstruction (≤ 1.9 % just above the horizon, README table; measured
+/// table's bilinear reconstruction (≤ 1.9 % just above the horizon, `docs/sky.md`; measured
 /// here < 0.3 % between table and direct march), the 64-step march and the transmittance
 /// table (< 0.5 %, unit tests in `src/sky/atmosphere`). Single scattering alone agrees with
-/// the reference's single scattering within its noise (README).
+/// the reference's single scattering within its noise (`docs/sky.md`).
 const DISCRETISATION: f64 = 0.02;
 
 /// Allowance for Hillaire's multiple-scattering approximation (orders ≥ 2 isotropic and
 /// locally uniform; the ground–sky interreflection only through f_ms), relative to the
 /// table's own multiple-scattering share of the radiance (the direct march with and without
 /// Ψ_ms). This is the model's **known bias**, measured, not noise: against the reference
-/// (README, `examples/atmosphere_reference.rs`, 400 k paths) the approximation
+/// (`docs/sky.md`, `examples/atmosphere_reference.rs`, 400 k paths) the approximation
 /// under-estimates orders ≥ 2, by up to 45 % of its own estimate near the horizon with a
 /// low sun (the atmosphere's radiance field is far from isotropic there) and by < 20 % at
 /// the zenith for a high sun. We allow 50 %. Single scattering, which this allowance does

@@ -452,7 +452,7 @@ mod tests {
     /// terrain (as in `benches/bvh.rs`) and, with `CLUSTERS=1`, on 1 M small triangles in
     /// 300 clusters over a two-triangle ground. Run with
     /// `cargo test --release --lib piece_quality_report -- --ignored --nocapture`
-    /// (measured numbers in the README).
+    /// (measured numbers in `docs/performance.md`).
     #[test]
     #[ignore]
     fn piece_quality_report() {
