@@ -131,11 +131,8 @@ fn relative_links_and_anchors_resolve() {
                 Some((p, f)) => (p, Some(f)),
                 None => (target.as_str(), None),
             };
-            let resolved = if path.is_empty() {
-                file.clone()
-            } else {
-                file.parent().unwrap().join(path)
-            };
+            let resolved =
+                if path.is_empty() { file.clone() } else { file.parent().unwrap().join(path) };
             if !resolved.exists() {
                 broken.push(format!("{name}:{line}: `{target}`: no file {}", resolved.display()));
                 continue;
@@ -189,10 +186,8 @@ fn both_tables_of_contents_list_every_page() {
     for (index, itself) in [("docs/SUMMARY.md", "SUMMARY.md"), ("docs/README.md", "README.md")] {
         let text = std::fs::read_to_string(root().join(index)).unwrap();
         let listed: BTreeSet<String> = link_targets(&text).into_iter().map(|(_, t)| t).collect();
-        let missing: Vec<&String> = pages
-            .iter()
-            .filter(|n| *n != itself && !listed.contains(*n))
-            .collect();
+        let missing: Vec<&String> =
+            pages.iter().filter(|n| *n != itself && !listed.contains(*n)).collect();
         assert!(missing.is_empty(), "{index} does not list {missing:?}");
     }
 }
