@@ -8,15 +8,15 @@
 //!  model.obj ──┘  (scene/)             │ resources: RenderSettings, ActiveCamera,    │
 //!                                      │ Geometry, Materials, Lights, FilmBuffer     │
 //!                                      └─────────────────────────────────────────────┘
-//!       Build  (accel/, material/, lights/, camera/)  BVH, material table, light sampler,
-//!                                                     camera, Effects, film
+//!       Build  (accel/, material/, camera/, sky/,     BVH, material table, camera, sky,
+//!               lights/, media/)                      light sampler, media, Effects, film
 //!       Render × passes  (integrator/)                spectral path tracing → CIE XYZ film
 //!       Develop  (film/)                              XYZ → Rec.709, exposure, tone map, sRGB
 //!       Output   (io/)                                EXR (linear), PNG (display), atomically
 //! ```
 //!
 //! Domain modules ([`spectral`], [`sampling`], [`bsdf`], [`geometry`], [`accel`],
-//! [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`]. The
+//! [`camera`], [`sky`], [`media`], [`lights`], [`integrator`], [`film`]) are plain Rust; ECS lives in [`app`]. The
 //! accuracy-versus-time study behind `brume accuracy` is `accuracy` (the default-on cargo
 //! feature `accuracy`; `default-features = false` leaves it and `plotters` out). The layer
 //! order the modules import along is `docs/architecture.md`.
@@ -116,4 +116,11 @@ pub enum Error {
     /// An environment map could not be loaded.
     #[error("{0}")]
     EnvMap(#[from] sky::EnvMapError),
+    /// A system of a pipeline stage returned an error (the first of its stage). The
+    /// built-in systems return `app::LoadError` (Load), `app::BuildError` (Build) and
+    /// [`io::OutputError`] (Output): reach them with
+    /// [`BevyError::downcast_ref`](bevy_ecs::error::BevyError::downcast_ref). User systems
+    /// may return any error. The message is the error's own.
+    #[error("{}", .0.to_string().trim_end())]
+    System(bevy_ecs::error::BevyError),
 }

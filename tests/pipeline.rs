@@ -154,3 +154,62 @@ fn different_seeds_give_different_noise() {
     };
     assert_ne!(run(1), run(2), "the seed must change the sample sequences");
 }
+
+/// A Build system's error (here the sky's environment map cannot be read) stops the render
+/// before any pass; the message is the error's own, one line naming the file, and the typed
+/// stage error is reachable.
+#[test]
+fn build_error_stops_the_render_with_its_message() {
+    use brume::scene::{SkyDesc, SkyModelDesc};
+    let mut s = small_scene();
+    s.sky = Some(SkyDesc {
+        model: SkyModelDesc::EnvMap {
+            path: "/nonexistent/sky_map.exr".into(),
+            scale: 1.0,
+            rotation_deg: 0.0,
+        },
+        turbidity: None,
+        ground_albedo: None,
+    });
+    let mut r = Renderer::new(RenderSettings { width: 8, height: 8, spp: 1, ..Default::default() });
+    r.set_scene(s);
+    let e = r.run().expect_err("a missing environment map fails the render");
+    let msg = e.to_string();
+    assert!(msg.contains("/nonexistent/sky_map.exr") && !msg.contains('\n'), "{msg:?}");
+    let brume::Error::System(inner) = &e else { panic!("a stage error, got {e:?}") };
+    assert!(
+        matches!(
+            inner.downcast_ref::<brume::app::BuildError>(),
+            Some(brume::app::BuildError::EnvMap(_))
+        ),
+        "{inner:?}"
+    );
+    assert!(r.world().get_resource::<brume::app::RenderProgress>().is_none_or(|p| p.passes == 0));
+}
+
+/// A user system that returns an error stops the render the same way.
+#[test]
+fn failing_user_system_stops_the_render() {
+    fn refuse() -> bevy_ecs::error::Result {
+        Err("the user system refused".into())
+    }
+    let mut r = Renderer::new(RenderSettings { width: 8, height: 8, spp: 1, ..Default::default() });
+    r.set_scene(small_scene());
+    r.add_systems(Stage::Build, refuse.before(BuildSystems::Lights));
+    let e = r.run().expect_err("the user system's error is the render's");
+    assert_eq!(e.to_string(), "the user system refused");
+    // The next stage did not run: no pass was traced.
+    assert_eq!(r.world().resource::<brume::app::RenderProgress>().passes, 0);
+}
+
+/// A Load error (a scene file that does not exist) is returned with the loader's message.
+#[test]
+fn load_error_names_the_file() {
+    let mut r = Renderer::new(RenderSettings { width: 8, height: 8, spp: 1, ..Default::default() });
+    r.set_scene_file("/nonexistent/model.glb");
+    let e = r.run().expect_err("a missing file fails Load");
+    assert!(e.to_string().contains("model.glb"), "{e}");
+    let brume::Error::System(inner) = &e else { panic!("a stage error, got {e:?}") };
+    let load = inner.downcast_ref::<brume::app::LoadError>().expect("Load's error type");
+    assert!(matches!(load, brume::app::LoadError::Scene(brume::Error::Scene(_))), "{load:?}");
+}

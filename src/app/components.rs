@@ -10,7 +10,7 @@ use glam::{Mat4, Vec3};
 use crate::accel::SceneGeometry;
 use crate::camera::Camera;
 use crate::film::Film;
-use crate::lights::LightSet;
+use crate::lights::{LightSet, SkyLight};
 use crate::material::MaterialTable;
 use crate::media::MediaSet;
 use crate::scene::{
@@ -65,13 +65,21 @@ pub struct SceneSky {
     pub sun: Option<SunDesc>,
 }
 
-/// The sky light built in Build, waiting to be moved into the light sampler.
-#[derive(Resource, Debug, Default)]
-pub struct PendingSky(pub Option<crate::lights::SkyLight>);
+/// The sky the render uses (built in Build's Sky set; absent: no sky). The Lights set
+/// puts a copy of its light into the light sampler.
+#[derive(Resource, Debug, Clone)]
+pub struct Sky {
+    /// The tabulated sky and its sun disc; `None` for a uniform sky (that is the
+    /// [`Background`]).
+    pub light: Option<SkyLight>,
+    /// The sky in words, for `brume info` and the stats line.
+    pub description: String,
+}
 
-/// What sky the render uses, for `brume info` and the stats line.
-#[derive(Resource, Debug, Default, Clone)]
-pub struct SkyInfo(pub Option<String>);
+/// The default sun the Lights set added because nothing lit the scene (absent: none was
+/// added). It is in the light sampler, not an entity.
+#[derive(Resource, Debug, Clone)]
+pub struct DefaultSun(pub Light);
 
 /// Participating media as described by the scene (before Build).
 #[derive(Resource, Debug, Default, Clone)]
@@ -163,10 +171,6 @@ pub struct DevelopedImage {
     /// [`DevelopSystems::Exposure`](super::DevelopSystems::Exposure) (before post-processing).
     pub exposure_scale: f32,
 }
-
-/// An error raised inside a pipeline stage; the driver stops and returns it.
-#[derive(Resource, Debug)]
-pub struct PipelineError(pub crate::Error);
 
 /// Notes of the Build stage (default light added, camera chosen, ...). Built-in and user
 /// Build systems push to it; [`Diagnostics`] gathers it with the loaders' messages.

@@ -1,9 +1,21 @@
-//! What the scene calls for. Recorded after Build so `brume info` can print it and the
-//! integrator can be chosen for it: effects that are absent run no code per ray.
+//! What the scene calls for: the single record of what a render simulates. Recorded at
+//! the end of Build ([`Effects::record`]); the Render stage chooses the integrator from it
+//! (no media recorded: the surface-only path tracer; the volume budget, equiangular
+//! sampling and lamp guiding as recorded), and `brume info` prints it. Effects that are
+//! absent run no code per ray.
 
 use std::fmt;
 
 use bevy_ecs::prelude::*;
+use glam::Vec3;
+
+use super::look::DefaultLook;
+use super::settings::RenderSettings;
+use crate::accel::SceneGeometry;
+use crate::lights::{Light, LightSet};
+use crate::material::MaterialTable;
+use crate::media::MediaSet;
+use crate::scene::AlphaMode;
 
 /// One participating medium of the render.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -50,7 +62,7 @@ pub struct Effects {
     pub default_sky: bool,
     /// The ground that was added, described (see [`super::GroundSettings`]).
     pub ground: Option<String>,
-    /// Participating media (empty: the surface-only integrator runs).
+    /// Participating media (empty: the surface-only integrator runs, handed no media).
     pub media: Vec<MediumEffect>,
     /// Some medium coefficient depends on wavelength (spectral MIS matters).
     pub chromatic_media: bool,
@@ -58,12 +70,119 @@ pub struct Effects {
     pub equiangular: bool,
     /// Scattering directions in media are partly steered towards the nearest lamp.
     pub lamp_guiding: bool,
-    /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded).
+    /// Volume scattering events allowed between surface events (`u32::MAX` = unbounded);
+    /// the integrator's budget.
     pub volume_budget: u32,
     /// The sky, described (None: no sky).
     pub sky: Option<String>,
     /// How next-event estimation chooses among the lights, in words.
     pub light_sampler: String,
+}
+
+/// What [`Effects::record`] reads: the Build stage's results.
+#[derive(Debug, Clone, Copy)]
+pub struct EffectsInputs<'a> {
+    /// The packed geometry.
+    pub geometry: &'a SceneGeometry,
+    /// The packed materials.
+    pub materials: &'a MaterialTable,
+    /// The light sampler.
+    pub lights: &'a LightSet,
+    /// The uniform background radiance (film units), if any.
+    pub background: Option<Vec3>,
+    /// The render settings.
+    pub settings: &'a RenderSettings,
+    /// The media to track.
+    pub media: &'a MediaSet,
+    /// The sky, described (`None`: no sky).
+    pub sky: Option<&'a str>,
+    /// What the default look added, if anything.
+    pub look: Option<&'a DefaultLook>,
+    /// The default sun was added (the scene had no light and no sky).
+    pub default_sun: bool,
+}
+
+impl Effects {
+    /// The effects of a built scene.
+    pub fn record(i: &EffectsInputs<'_>) -> Self {
+        let (g, materials, lights, media, settings) =
+            (i.geometry, i.materials, i.lights, i.media, i.settings);
+        let default_sky = i.look.is_some_and(|l| l.sky);
+        let mut used = vec![false; materials.materials.len()];
+        for m in g.materials_used() {
+            if let Some(u) = used.get_mut(m as usize) {
+                *u = true;
+            }
+        }
+        let used_mats =
+            || materials.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
+        Effects {
+            triangles: !g.is_empty(),
+            punctual_lights: lights
+                .lights()
+                .iter()
+                .filter(|l| {
+                    matches!(
+                        l,
+                        Light::Directional { .. } | Light::Point { .. } | Light::Spot { .. }
+                    )
+                })
+                .count(),
+            emissive_triangles: lights.emissive_triangle_count(),
+            instances: g.instance_count(),
+            shapes: g.shape_count(),
+            emissive_spheres: lights.emissive_sphere_count(),
+            background: i.background.is_some_and(|b| b.max_element() > 0.0),
+            textures: used_mats().any(|m| {
+                m.base_color_texture.is_some()
+                    || m.metallic_roughness_texture.is_some()
+                    || m.normal_texture.is_some()
+                    || m.emissive_texture.is_some()
+                    || m.specular_texture.is_some()
+                    || m.specular_color_texture.is_some()
+            }),
+            normal_maps: used_mats().any(|m| m.normal_texture.is_some()),
+            alpha: used_mats().any(|m| m.alpha_mode != AlphaMode::Opaque),
+            glossy: used_mats().any(|m| m.metallic > 0.0 || m.specular_factor > 0.0),
+            unlit: used_mats().any(|m| m.unlit),
+            default_light: default_sky || i.default_sun,
+            default_sky,
+            ground: i.look.and_then(|l| l.ground).map(|g| {
+                format!(
+                    "{} (albedo {}) at height {} m",
+                    g.describe_shape(),
+                    g.albedo,
+                    crate::scene::round_sig(g.height_m, 4)
+                )
+            }),
+            media: media
+                .media()
+                .iter()
+                .map(|m| MediumEffect {
+                    name: m.name.clone(),
+                    kind: m.kind_name(),
+                    estimator: m.estimator(),
+                })
+                .collect(),
+            chromatic_media: media.is_chromatic(),
+            equiangular: settings.equiangular
+                && !media.is_empty()
+                && !media.has_grid()
+                && lights.has_positional(),
+            lamp_guiding: settings.lamp_guiding
+                && !media.is_empty()
+                && lights.nearest_lamp(Vec3::ZERO).is_some(),
+            volume_budget: settings.max_volume_events,
+            light_sampler: lights.sampler_description(),
+            sky: i.sky.map(|s| {
+                if default_sky {
+                    format!("default daylight sky (the scene has none): {s}")
+                } else {
+                    s.to_string()
+                }
+            }),
+        }
+    }
 }
 
 impl fmt::Display for Effects {

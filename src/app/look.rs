@@ -2,7 +2,9 @@
 //! a glTF viewer or Blender's look-dev mode shows it): a daylight Hošek–Wilkie sky with its
 //! sun, and a grey ground under the model that catches its shadow.
 //!
-//! The rule (also in the README, "Defaults for bare assets"):
+//! The rule (also in the README, "Defaults for bare assets"; the bare-scene test and the
+//! sun's placement are [`crate::lights::is_bare`] and
+//! [`crate::lights::default_sun_direction`]; this file does the ECS side):
 //! * A scene is *bare* when it has no punctual light, no sky and no sun (scene file,
 //!   glTF extras or flags), no background, and no surface with an untextured emission
 //!   (textured emission — screens, the DamagedHelmet's visor — decorates, it does not light).
@@ -23,6 +25,7 @@ use super::components::*;
 pub use super::ground::{DEFAULT_GROUND_ALBEDO, GroundMode, GroundSettings};
 use super::settings::RenderSettings;
 use crate::camera::Camera;
+use crate::lights::{SceneLighting, default_sun_direction, has_plain_emission, is_bare};
 use crate::scene::{Material, ShapeInstance, ShapeKind, SunDesc, SunPosition};
 
 /// Marks the ground entity the Build stage's default-look system spawns.
@@ -67,14 +70,14 @@ impl GroundPlacement {
 pub fn apply_default_look(world: &mut World) {
     let settings = world.resource::<RenderSettings>().clone();
     let ground = settings.ground;
-    let has_lights = world.query::<&PunctualLight>().iter(world).next().is_some();
-    let has_sky =
-        world.get_resource::<SceneSky>().is_some_and(|s| s.sky.is_some() || s.sun.is_some());
-    let bare = !has_lights
-        && !has_sky
-        && settings.background.is_none()
-        && world.get_resource::<Background>().is_none()
-        && !lit_by_plain_emission(world);
+    let bare = is_bare(&SceneLighting {
+        punctual_lights: world.query::<&PunctualLight>().iter(world).next().is_some(),
+        sky_or_sun: world
+            .get_resource::<SceneSky>()
+            .is_some_and(|s| s.sky.is_some() || s.sun.is_some()),
+        background: settings.background.is_some() || world.get_resource::<Background>().is_some(),
+        plain_emission: lit_by_plain_emission(world),
+    });
     let add_ground = match ground.mode {
         GroundMode::On => true,
         GroundMode::Off => false,
@@ -87,7 +90,7 @@ pub fn apply_default_look(world: &mut World) {
     let mut look = DefaultLook { sky: false, ground: None, asset_bounds: bounds };
     let mut notes = Vec::new();
     if bare {
-        let to_sun = default_sun_direction(world, &settings, bounds);
+        let to_sun = default_sun_for_scene(world, &settings, bounds);
         let sun = SunDesc {
             position: SunPosition::Direction(to_sun.to_array()),
             angular_diameter_deg: None,
@@ -138,10 +141,7 @@ pub fn withdraw_default_look(world: &mut World) {
         return;
     }
     let auto_ground = world.resource::<RenderSettings>().ground.mode == GroundMode::Auto;
-    if let Some(mut p) = world.get_resource_mut::<PendingSky>() {
-        p.0 = None;
-    }
-    world.remove_resource::<SkyInfo>();
+    world.remove_resource::<Sky>();
     let mut look = world.resource_mut::<DefaultLook>();
     look.sky = false;
     let drop_ground = auto_ground && look.ground.take().is_some();
@@ -203,13 +203,7 @@ fn lit_by_plain_emission(world: &mut World) -> bool {
     }
     let mut ids: Vec<u32> = world.query::<&Mesh>().iter(world).map(|m| m.0.material).collect();
     ids.extend(world.query::<&Shape>().iter(world).map(|s| s.0.material));
-    let mats = world.resource::<SceneMaterials>();
-    let plain = |id: u32| {
-        mats.materials
-            .get(id as usize)
-            .is_some_and(|m| m.emissive_texture.is_none() && m.emissive.iter().any(|c| *c > 0.0))
-    };
-    ids.into_iter().any(plain)
+    has_plain_emission(&world.resource::<SceneMaterials>().materials, ids)
 }
 
 /// World bounds of the meshes and finite shapes (planes excluded), or `None` if empty.
@@ -263,7 +257,7 @@ fn asset_bounds(world: &mut World) -> Option<(Vec3, Vec3)> {
 /// Towards the default sun: above, behind and a little right of the camera the Camera stage
 /// will choose (the override, else the scene's first camera, else the framing camera), as the
 /// default sun without a sky has always been placed.
-fn default_sun_direction(
+fn default_sun_for_scene(
     world: &mut World,
     settings: &RenderSettings,
     bounds: Option<(Vec3, Vec3)>,
@@ -277,12 +271,5 @@ fn default_sun_direction(
         let (lo, hi) = bounds.unwrap_or((Vec3::ONE, Vec3::ZERO));
         Camera::frame_bounds(lo, hi, aspect).transform
     };
-    default_sun_from_camera(transform)
-}
-
-/// Towards the default sun for a camera with this camera-to-world transform.
-pub(super) fn default_sun_from_camera(transform: Mat4) -> Vec3 {
-    let back = transform.z_axis.truncate().normalize_or(Vec3::Z);
-    let right = transform.x_axis.truncate().normalize_or(Vec3::X);
-    (back + Vec3::Y * 1.5 + right * 0.5).normalize_or(Vec3::Y)
+    default_sun_direction(transform)
 }

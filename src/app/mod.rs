@@ -14,10 +14,12 @@ mod pool;
 mod scene_setup;
 pub mod schedule;
 mod settings;
+mod stage_error;
 mod systems;
 
 use std::sync::Arc;
 
+use bevy_ecs::error::FallbackErrorHandler;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
 use bevy_ecs::system::ScheduleSystem;
@@ -41,6 +43,7 @@ pub use settings::{
     DEFAULT_HEIGHT, DEFAULT_MAX_DEPTH, DEFAULT_SPP, DEFAULT_WAVELENGTHS_PER_PATH, DEFAULT_WIDTH,
     RenderSettings,
 };
+pub use stage_error::{BuildError, LoadError, record_first_error};
 pub use systems::{DEFAULT_SUN_LUX, WorkerPool, spawn_scene};
 
 use crate::Error;
@@ -123,12 +126,16 @@ impl Renderer {
             Build,
             (
                 BuildSystems::Geometry,
+                BuildSystems::Materials,
                 BuildSystems::Camera,
+                BuildSystems::Sky,
                 BuildSystems::Lights,
-                BuildSystems::Finish,
+                BuildSystems::Media,
+                BuildSystems::Film,
             )
                 .chain(),
         );
+        schedules.configure_sets(Build, BuildSystems::Film.in_set(BuildSystems::Finish));
         schedules.configure_sets(Render, (RenderSystems::Trace, RenderSystems::AfterTrace).chain());
         schedules.configure_sets(
             Develop,
@@ -143,24 +150,20 @@ impl Renderer {
         schedules.add_systems(Load, systems::load_scene.in_set(LoadSystems::Spawn));
         schedules.add_systems(
             Build,
-            look::apply_default_look
-                .in_set(BuildSystems::Geometry)
-                .before(systems::build_geometry)
-                .before(systems::build_sky),
+            (
+                (look::apply_default_look, systems::build_geometry)
+                    .chain()
+                    .in_set(BuildSystems::Geometry),
+                systems::build_materials.in_set(BuildSystems::Materials),
+                systems::choose_camera.in_set(BuildSystems::Camera),
+                systems::build_sky.in_set(BuildSystems::Sky),
+                (look::withdraw_default_look, systems::build_lights)
+                    .chain()
+                    .in_set(BuildSystems::Lights),
+                systems::build_media.in_set(BuildSystems::Media),
+                systems::finish_build.in_set(BuildSystems::Film),
+            ),
         );
-        schedules.add_systems(Build, systems::build_geometry.in_set(BuildSystems::Geometry));
-        schedules.add_systems(Build, systems::build_media_system.in_set(BuildSystems::Lights));
-        schedules.add_systems(Build, systems::build_sky.in_set(BuildSystems::Geometry));
-        schedules.add_systems(Build, systems::choose_camera.in_set(BuildSystems::Camera));
-        schedules.add_systems(
-            Build,
-            look::withdraw_default_look
-                .in_set(BuildSystems::Lights)
-                .before(systems::build_lights)
-                .before(systems::build_media_system),
-        );
-        schedules.add_systems(Build, systems::build_lights.in_set(BuildSystems::Lights));
-        schedules.add_systems(Build, systems::finish_build.in_set(BuildSystems::Finish));
         schedules.add_systems(Render, systems::trace_pass.in_set(RenderSystems::Trace));
         schedules.add_systems(Develop, systems::resolve_film.in_set(DevelopSystems::Resolve));
         schedules.add_systems(
@@ -171,6 +174,7 @@ impl Renderer {
         schedules.add_systems(Develop, systems::tone_map_image.in_set(DevelopSystems::ToneMap));
         schedules.add_systems(Output, systems::write_outputs.in_set(OutputSystems::Write));
         world.insert_resource(schedules);
+        world.insert_resource(FallbackErrorHandler(record_first_error));
         Self { world, prepared: false }
     }
 
@@ -259,10 +263,14 @@ impl Renderer {
         self
     }
 
+    /// Run one stage; the first error a system of it returned (see `stage_error.rs`) is
+    /// the stage's result.
     fn run_stage(&mut self, label: impl ScheduleLabel) -> Result<(), Error> {
+        // An error left by a schedule run outside the Renderer is not this stage's.
+        stage_error::take_first_error();
         self.world.run_schedule(label);
-        match self.world.remove_resource::<PipelineError>() {
-            Some(e) => Err(e.0),
+        match stage_error::take_first_error() {
+            Some(e) => Err(Error::System(e)),
             None => Ok(()),
         }
     }

@@ -12,10 +12,14 @@
 //! | stage   | sets, in order                                           | to run a system ...                         |
 //! |---------|----------------------------------------------------------|---------------------------------------------|
 //! | Load    | [`LoadSystems::Spawn`]                                   | after Load: `.after(LoadSystems::Spawn)`    |
-//! | Build   | [`BuildSystems::Geometry`] → `Camera` → `Lights` → `Finish` | before the BVH: `.before(BuildSystems::Geometry)`; add a light: `.before(BuildSystems::Lights)` |
+//! | Build   | [`BuildSystems::Geometry`] → `Materials` → `Camera` → `Sky` → `Lights` → `Media` → `Film` (in `Finish`) | before the BVH: `.before(BuildSystems::Geometry)`; add a light: `.before(BuildSystems::Lights)` |
 //! | Render  | [`RenderSystems::Trace`] → `AfterTrace` (once per pass)   | after each pass: `.in_set(RenderSystems::AfterTrace)` |
 //! | Develop | [`DevelopSystems::Resolve`] → `Exposure` → `PostProcess` → `ToneMap` | after all passes: `.before(DevelopSystems::Resolve)`; before exposure: `.in_set(DevelopSystems::PostProcess)` is *after* it, `.before(DevelopSystems::Exposure)` before it |
 //! | Output  | [`OutputSystems::Write`]                                 | after the files: `.after(OutputSystems::Write)` |
+//!
+//! A system that can fail returns a `bevy_ecs` `Result`; the first error of a stage stops
+//! the render, and [`Renderer::run`](super::Renderer::run) returns it as
+//! [`Error::System`](crate::Error::System) (see `stage_error.rs`).
 //!
 //! **Exposure** is metered in [`DevelopSystems::Exposure`], on the resolved linear image
 //! and before [`DevelopSystems::PostProcess`]. A post-process therefore acts like a filter
@@ -69,16 +73,36 @@ pub enum LoadSystems {
     Spawn,
 }
 
-/// Ordered sets of the Build stage.
+/// Ordered sets of the Build stage, each named for what it builds. They run in this
+/// order: Geometry → Materials → Camera → Sky → Lights → Media → Film.
+///
+/// The camera comes before the sky, the lights and the media because the default sun
+/// stands behind it and an unbounded fog is fitted around it; the media come after the
+/// lights so that a light added late (before `Lights`) has withdrawn the default look and
+/// its ground before the fog is fitted.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum BuildSystems {
-    /// Pack geometry into the BVH and the material table.
+    /// Decide the default look of a bare asset (sky, sun, ground), then pack triangles and
+    /// shapes into the BVH ([`Geometry`](super::Geometry)).
     Geometry,
-    /// Choose the camera (it frames the geometry, and the default light follows it).
+    /// Pack the materials into the shading table ([`Materials`](super::Materials)) and set
+    /// the explicit background.
+    Materials,
+    /// Choose the camera and apply the lens options, autofocus included
+    /// ([`ActiveCamera`](super::ActiveCamera)).
     Camera,
-    /// Collect lights into the light sampler.
+    /// Build the sky and its sun ([`Sky`](super::Sky); a uniform sky is the background).
+    Sky,
+    /// Collect the lights into the light sampler ([`Lights`](super::Lights)), adding the
+    /// default sun when nothing lights the scene ([`DefaultSun`](super::DefaultSun)).
     Lights,
-    /// Record the effects the scene calls for and allocate the film.
+    /// Build the participating media ([`Media`](super::Media)), fitting unbounded fog to
+    /// the scene and the camera.
+    Media,
+    /// Record the [`Effects`](super::Effects) and allocate the film.
+    Film,
+    /// The end of Build: it contains `Film` (the name earlier versions had for that set;
+    /// `.before(BuildSystems::Finish)` still runs before the effects are recorded).
     Finish,
 }
 

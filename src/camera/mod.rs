@@ -22,6 +22,14 @@
 //! direction (sin θ cos φ, cos θ, sin θ sin φ) — in *world* axes, whatever way the camera
 //! looks, so a render is a lat-long environment map of the scene seen from that point (a
 //! 2:1 image gives square texels). It has no lens.
+//!
+//! **Lens options** (`lens_options.rs`): [`apply_lens_options`] applies the user's
+//! projection, aperture and focus choices; [`autofocus_distance`] focuses on the first
+//! surface under the centre pixel, given the scene as a ray → hit-distance function.
+
+mod lens_options;
+
+pub use lens_options::{LensOptions, apply_lens_options, autofocus_distance};
 
 use glam::{Mat4, Vec2, Vec3};
 

@@ -11,12 +11,18 @@
 mod bounds;
 mod build;
 mod bvh;
+mod defaults;
 mod emitters;
 mod sample;
 mod select;
 mod sphere;
 pub use bounds::LightBounds;
 pub use bvh::LightBvh;
+pub use defaults::{
+    DEFAULT_SUN_LUX, DEFAULT_SUN_NAME, SceneLighting, SceneLights, SceneLightsRequest,
+    build_scene_lights, default_sun, default_sun_direction, has_plain_emission, is_bare,
+    needs_default_light,
+};
 pub use sample::{range_window, spot_falloff};
 pub use select::{
     GlossyLobe, LightContext, LightSampler, MAX_PHASE_G, PhaseLobe, SegmentContext, defensive_share,
@@ -34,7 +40,7 @@ use crate::spectral::{RgbIlluminantSpectrum, SampledSpectrum, SampledWavelengths
 
 /// The sky as a light: its tabulated radiance (the seed's "stored sky data", sampled by
 /// luminance) and its sun disc.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct SkyLight {
     /// Sky without the sun, tabulated over directions.
     pub table: SkyTable,

@@ -83,6 +83,23 @@ pub struct ShadingPoint {
 }
 
 impl MaterialTable {
+    /// The table for loaded materials whose `emissive` factors are in each material's own
+    /// units ([`Material::emissive_units`](crate::scene::Material)), or all in `units_override`
+    /// when given (`--emissive-units`): every factor is converted to nits, then
+    /// [`MaterialTable::new`] with [`EmissiveUnits::Nits`].
+    pub fn in_nits(
+        mut materials: Vec<Material>,
+        textures: Vec<Texture>,
+        units_override: Option<EmissiveUnits>,
+    ) -> Self {
+        for m in &mut materials {
+            let units = units_override.unwrap_or(m.emissive_units);
+            m.emissive = m.emissive.map(|c| c * units.to_nits());
+            m.emissive_units = EmissiveUnits::Nits;
+        }
+        Self::new(materials, textures, EmissiveUnits::Nits)
+    }
+
     /// Wrap a material and texture table. Texture references out of range are dropped
     /// (the loaders never produce them; this keeps shading panic-free regardless).
     /// `units` applies to every material's `emissive`; the Build stage has already turned

@@ -4,6 +4,7 @@
 
 mod build;
 pub mod coefficients;
+mod fit;
 pub mod grid;
 pub mod height;
 pub mod majorant;
@@ -16,6 +17,7 @@ pub mod vdb;
 
 pub use build::{build_media, build_medium};
 pub use coefficients::{CoefficientSpectrum, CoefficientTable, KOSCHMIEDER};
+pub use fit::{SceneMediaRequest, build_scene_media, fit_box, prepare_scene_media};
 pub use grid::{
     DensityGrid, GridError, GridErrorKind, grid_optical_depth_reference, unit_cube_overlap,
 };

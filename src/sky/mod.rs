@@ -20,6 +20,8 @@
 //! - [`latlong`]: [`render_latlong`], a deterministic lat-long image for `brume sky`;
 //! - [`atmosphere`]: the physical atmosphere (spherical planet, Rayleigh + Mie + ozone):
 //!   Hillaire 2020 tables ([`PhysicalSky`]) and the brute-force path-traced reference;
+//! - `assemble`: [`assemble_sky`], the render's sky from the scene's sky, sun and sun lamp
+//!   (model, parameters, table, sun disc, description);
 //! - `data` / `json`: the embedded data files of `assets/sky/` (parsed once).
 //!
 //! Conventions: +Y up; elevation e, azimuth a ↦ `(cos e cos a, sin e, cos e sin a)` (a from
@@ -28,6 +30,7 @@
 //! Radiance is W·m⁻²·sr⁻¹·nm⁻¹, always finite and ≥ 0; luminance in cd/m² uses 683 lm/W and
 //! `L_v = 683 ∫ L ȳ dλ`.
 
+mod assemble;
 pub mod atmosphere;
 mod data;
 pub mod envmap;
@@ -42,6 +45,7 @@ pub mod sun;
 mod sun_position;
 pub mod table;
 
+pub use assemble::{AssembledSky, SkyAssembly, SkyRequest, assemble_sky};
 pub use atmosphere::{Atmosphere, PhysicalSky, PhysicalSunSpectrum};
 pub use envmap::{EnvMapError, EnvMapErrorKind, EnvMapStats, load_envmap};
 pub use hosek::{HosekSunSpectrum, HosekWilkieSky};
