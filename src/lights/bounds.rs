@@ -67,6 +67,13 @@ impl LightBounds {
         Self { lo, hi, two_sided, ..Self::point(lo, phi) }.with_cone(n, 0.0, 0.5 * PI)
     }
 
+    /// True for a single isotropic point (most lamps): a box of size 0 emitting in every
+    /// direction, whose importance has a cheaper exact form.
+    #[inline]
+    pub fn is_isotropic_point(&self) -> bool {
+        self.cos_theta_o <= -1.0 && self.lo == self.hi
+    }
+
     /// Centre of the box, m.
     #[inline]
     pub fn centre(&self) -> Vec3 {
@@ -120,7 +127,7 @@ impl LightBounds {
         if !(self.phi > 0.0) {
             return 0.0;
         }
-        if self.cos_theta_o <= -1.0 && self.lo == self.hi {
+        if self.is_isotropic_point() {
             // An isotropic point (most lamps): I/d² times the receiver's cosine, what the
             // general bound below gives for a box of size 0, with less work.
             let d = self.lo - p;

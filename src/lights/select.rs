@@ -100,8 +100,27 @@ impl GlossyLobe {
     #[inline]
     fn factor(&self, c: f32) -> f32 {
         (1.0 - self.weight)
-            + self.weight * (0.5 * self.sharpness) * (self.sharpness * (c - 1.0)).exp()
+            + self.weight * (0.5 * self.sharpness) * exp_non_positive(self.sharpness * (c - 1.0))
     }
+}
+
+/// `e^x` for `x ≤ 0` to ~2·10⁻⁴ relative, positive and monotone, in a dozen instructions
+/// (`exp` costs several times that, and light selection evaluates it for every light at
+/// every glossy vertex): `2^(x·log₂e)` split into an integer power of two, set in the
+/// exponent bits, and a cubic for `2^f`, `f ∈ [0, 1)` (a minimax-style fit through
+/// f = 0 and 1 exactly). It only weighs lights for selection, where every pmf stays exact
+/// whatever the weight; 0 below `x = −87` (and for NaN).
+#[inline]
+fn exp_non_positive(x: f32) -> f32 {
+    if !(x > -87.0) {
+        return 0.0;
+    }
+    let y = x.min(0.0) * std::f32::consts::LOG2_E;
+    let n = y.floor();
+    let f = y - n;
+    // 2^f ≈ 1 + f (0.6951786 + f (0.2261105 + 0.0787109 f)); exact at f = 0 and f = 1.
+    let p = 1.0 + f * (0.695_178_6 + f * (0.226_110_5 + 0.078_710_9 * f));
+    p * f32::from_bits(((n as i32 + 127) as u32) << 23)
 }
 
 /// Defensive share of the power sampler at a point of glossiness `g` ∈ [0, 1]
@@ -174,6 +193,9 @@ impl LightContext {
     /// Importance of the lights in `b` here: their irradiance bound, weighted by the lobe.
     #[inline]
     pub fn importance(&self, b: &LightBounds) -> f32 {
+        if b.is_isotropic_point() {
+            return self.point_importance(b);
+        }
         let imp = b.importance(self.p, self.n, self.two_sided);
         let imp = match &self.lobe {
             Some(lobe) if imp > 0.0 => imp * lobe.factor(b.max_cos_towards(self.p, lobe.axis)),
@@ -183,6 +205,43 @@ impl LightContext {
             Some(ph) if imp > 0.0 => imp * ph.factor(b.max_cos_towards(self.p, ph.axis)),
             _ => imp,
         }
+    }
+}
+
+impl LightContext {
+    /// [`Self::importance`] of an isotropic point light: `I/d²` times the receiver's
+    /// cosine and the lobes' factors, all from one unit direction (what the general bound
+    /// and [`LightBounds::max_cos_towards`] give for a box of size 0, with one square root
+    /// instead of three; a many-lamp scene weighs every lamp at every vertex).
+    #[inline]
+    fn point_importance(&self, b: &LightBounds) -> f32 {
+        if !(b.phi > 0.0) {
+            return 0.0;
+        }
+        let d = b.lo - self.p;
+        let len2 = d.length_squared();
+        if !(len2 > 0.0) {
+            return f32::MAX;
+        }
+        let wl = d * len2.sqrt().recip();
+        let mut imp = b.phi / len2;
+        if self.n != Vec3::ZERO {
+            let mut cos_i = self.n.dot(wl);
+            if self.two_sided {
+                cos_i = cos_i.abs();
+            }
+            if !(cos_i > 0.0) {
+                return 0.0;
+            }
+            imp *= cos_i.min(1.0);
+        }
+        if let Some(lobe) = &self.lobe {
+            imp *= lobe.factor(lobe.axis.dot(wl).clamp(-1.0, 1.0));
+        }
+        if let Some(ph) = &self.phase {
+            imp *= ph.factor(ph.axis.dot(wl));
+        }
+        imp
     }
 }
 
@@ -491,5 +550,28 @@ impl Selector {
             }),
             other => other.pmf(&LightContext::medium(seg.o), light),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exp_non_positive;
+
+    /// The fast exponential keeps its stated accuracy (2·10⁻⁴ relative, the fit's bound
+    /// 1.85·10⁻⁴ plus float rounding) and order over the whole range it serves.
+    #[test]
+    fn exp_non_positive_is_close_and_monotone() {
+        let mut prev = f32::INFINITY;
+        for i in 0..=86_000 {
+            let x = -(i as f32) * 1e-3;
+            let (a, e) = (exp_non_positive(x), (x as f64).exp());
+            assert!(((a as f64) / e - 1.0).abs() < 2e-4, "x = {x}: {a} vs {e}");
+            assert!(a <= prev, "not monotone at x = {x}");
+            prev = a;
+        }
+        assert_eq!(exp_non_positive(0.0), 1.0);
+        assert_eq!(exp_non_positive(-100.0), 0.0);
+        assert_eq!(exp_non_positive(f32::NAN), 0.0);
+        assert_eq!(exp_non_positive(f32::NEG_INFINITY), 0.0);
     }
 }
