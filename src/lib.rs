@@ -87,6 +87,7 @@ pub mod io;
 pub mod lights;
 pub mod material;
 pub mod math;
+mod names;
 pub mod media;
 pub mod sampling;
 pub mod scene;

@@ -4,6 +4,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::app::RenderSettings;
+use crate::names::name_table;
 use crate::scene::{LoadedScene, SkyModelDesc};
 
 /// A setting the study can vary.
@@ -30,33 +31,23 @@ pub enum SweepKey {
     LightSampler,
 }
 
+// The key as written on the command line and in the CSV (`-` accepted for `_`, any
+// case); `ALL` is in the order the report lists them.
+name_table!(
+    SweepKey {
+        Spp => "spp",
+        MaxDepth => "max_depth",
+        MaxVolumeEvents => "max_volume_events",
+        Wavelengths => "wavelengths",
+        SkyTable => "sky_table",
+        Sky => "sky",
+        MediaEstimator => "media_estimator",
+        LightSampler => "light_sampler",
+    },
+    fold = |s: &str| s.trim().to_ascii_lowercase().replace('-', "_")
+);
+
 impl SweepKey {
-    /// Every key, in the order the report lists them.
-    pub const ALL: [SweepKey; 8] = [
-        SweepKey::Spp,
-        SweepKey::MaxDepth,
-        SweepKey::MaxVolumeEvents,
-        SweepKey::Wavelengths,
-        SweepKey::SkyTable,
-        SweepKey::Sky,
-        SweepKey::MediaEstimator,
-        SweepKey::LightSampler,
-    ];
-
-    /// The key as written on the command line and in the CSV.
-    pub fn name(self) -> &'static str {
-        match self {
-            SweepKey::Spp => "spp",
-            SweepKey::MaxDepth => "max_depth",
-            SweepKey::MaxVolumeEvents => "max_volume_events",
-            SweepKey::Wavelengths => "wavelengths",
-            SweepKey::SkyTable => "sky_table",
-            SweepKey::Sky => "sky",
-            SweepKey::MediaEstimator => "media_estimator",
-            SweepKey::LightSampler => "light_sampler",
-        }
-    }
-
     /// Whether the key's values are categories (sky models, estimators, light samplers)
     /// rather than points on a scale: the plot draws them as separate points, not a curve.
     pub fn is_categorical(self) -> bool {
@@ -160,9 +151,8 @@ impl fmt::Display for SweepKey {
 impl FromStr for SweepKey {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        let k = s.trim().to_ascii_lowercase().replace('-', "_");
-        SweepKey::ALL.into_iter().find(|key| key.name() == k).ok_or_else(|| {
-            if k == "estimator" {
+        SweepKey::from_name(s).ok_or_else(|| {
+            if s.trim().eq_ignore_ascii_case("estimator") {
                 format!("`{s}`: did you mean `media_estimator` (distance, equiangular)?")
             } else {
                 let names: Vec<_> = SweepKey::ALL.iter().map(|k| k.name()).collect();

@@ -2,6 +2,7 @@
 //! spells the medium keys.
 
 use crate::scene::types::*;
+use crate::names::name_table;
 use serde::Deserialize;
 
 /// Medium kinds (`[[medium]] kind`, extras `participating_medium`, `--fog kind=`).
@@ -18,26 +19,13 @@ pub enum MediumKind {
     Noise,
 }
 
-impl MediumKind {
-    /// Every kind, in documentation order.
-    pub const ALL: [MediumKind; 4] =
-        [MediumKind::Homogeneous, MediumKind::Height, MediumKind::Grid, MediumKind::Noise];
-
-    /// The lowercase name used in every syntax.
-    pub fn name(self) -> &'static str {
-        match self {
-            MediumKind::Homogeneous => "homogeneous",
-            MediumKind::Height => "height",
-            MediumKind::Grid => "grid",
-            MediumKind::Noise => "noise",
-        }
-    }
-
-    /// Parses a name (exact, lowercase); `None` when unknown.
-    pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == s)
-    }
-}
+// The lowercase names used in every syntax (serde's `rename_all` spells the same ones).
+name_table!(MediumKind {
+    Homogeneous => "homogeneous",
+    Height => "height",
+    Grid => "grid",
+    Noise => "noise",
+});
 
 /// Phase-function names (`phase = ...` in every syntax).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -55,29 +43,14 @@ pub enum PhaseKind {
     Mie,
 }
 
-impl PhaseKind {
-    /// Every phase, in documentation order.
-    pub const ALL: [PhaseKind; 4] =
-        [PhaseKind::Isotropic, PhaseKind::Rayleigh, PhaseKind::Hg, PhaseKind::Mie];
-
-    /// The lowercase name used in every syntax.
-    pub fn name(self) -> &'static str {
-        match self {
-            PhaseKind::Isotropic => "isotropic",
-            PhaseKind::Rayleigh => "rayleigh",
-            PhaseKind::Hg => "hg",
-            PhaseKind::Mie => "mie",
-        }
-    }
-
-    /// Parses a name (`"henyey-greenstein"` is accepted for `hg`); `None` when unknown.
-    pub fn from_name(s: &str) -> Option<Self> {
-        if s == "henyey-greenstein" {
-            return Some(PhaseKind::Hg);
-        }
-        Self::ALL.into_iter().find(|k| k.name() == s)
-    }
-}
+// The lowercase names used in every syntax (`henyey-greenstein` is accepted for `hg`,
+// as serde's alias accepts it).
+name_table!(PhaseKind {
+    Isotropic => "isotropic",
+    Rayleigh => "rayleigh",
+    Hg => "hg" | "henyey-greenstein",
+    Mie => "mie",
+});
 
 /// A coefficient as written in TOML or JSON: a number, `[r, g, b]` (linear Rec.709, upsampled)
 /// or `[[nm, value], ...]` (tabulated); all in m⁻¹.

@@ -1,5 +1,6 @@
 //! Sky model names, the sky/sun error, and how each syntax spells the sky and sun keys.
 
+use crate::names::name_table;
 use crate::scene::types::*;
 
 /// Sky model names (every syntax).
@@ -21,42 +22,22 @@ pub enum SkyModelKind {
     Physical,
 }
 
+// Names are case-insensitive with `_` and `-` equivalent, and `hosek` is accepted for
+// `hosek-wilkie` (so `HOSEK_WILKIE`, `hosek_wilkie`, `Hosek` all work).
+name_table!(
+    SkyModelKind {
+        Preetham => "preetham",
+        Perez => "perez",
+        HosekWilkie => "hosek-wilkie" | "hosek",
+        Uniform => "uniform",
+        EnvMap => "envmap",
+        None => "none",
+        Physical => "physical",
+    },
+    fold = |s: &str| s.trim().to_ascii_lowercase().replace('_', "-")
+);
+
 impl SkyModelKind {
-    /// Every model, in documentation order.
-    pub const ALL: [SkyModelKind; 7] = [
-        SkyModelKind::Preetham,
-        SkyModelKind::Perez,
-        SkyModelKind::HosekWilkie,
-        SkyModelKind::Uniform,
-        SkyModelKind::EnvMap,
-        SkyModelKind::None,
-        SkyModelKind::Physical,
-    ];
-
-    /// The canonical lowercase name.
-    pub fn name(self) -> &'static str {
-        match self {
-            SkyModelKind::Preetham => "preetham",
-            SkyModelKind::Perez => "perez",
-            SkyModelKind::HosekWilkie => "hosek-wilkie",
-            SkyModelKind::Uniform => "uniform",
-            SkyModelKind::EnvMap => "envmap",
-            SkyModelKind::None => "none",
-            SkyModelKind::Physical => "physical",
-        }
-    }
-
-    /// Parses a name: case-insensitive, `_` and `-` equivalent, `hosek` accepted for
-    /// `hosek-wilkie` (so `HOSEK_WILKIE`, `hosek_wilkie`, `Hosek` all work). `None` when
-    /// unknown.
-    pub fn from_name(s: &str) -> Option<Self> {
-        let n = s.trim().to_ascii_lowercase().replace('_', "-");
-        if n == "hosek" {
-            return Some(SkyModelKind::HosekWilkie);
-        }
-        Self::ALL.into_iter().find(|k| k.name() == n)
-    }
-
     /// The kind of a model description.
     pub fn of(model: &SkyModelDesc) -> Self {
         match model {

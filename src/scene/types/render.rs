@@ -3,6 +3,7 @@
 //! picks a light ([`LightSampler`], run by `lights`). Plain data, so that the loaders can
 //! validate them without depending on the modules that act on them.
 
+use crate::names::name_table;
 use std::fmt;
 
 /// Whether shared meshes become instances of one stored copy.
@@ -39,25 +40,8 @@ pub enum LightSampler {
     Uniform,
 }
 
-impl LightSampler {
-    /// Every strategy, in the order of the CLI help.
-    pub const ALL: [LightSampler; 3] =
-        [LightSampler::Bvh, LightSampler::Power, LightSampler::Uniform];
-
-    /// The name the CLI and scene files use.
-    pub fn name(self) -> &'static str {
-        match self {
-            LightSampler::Bvh => "bvh",
-            LightSampler::Power => "power",
-            LightSampler::Uniform => "uniform",
-        }
-    }
-
-    /// Parse a name ([`LightSampler::name`]).
-    pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == s)
-    }
-}
+// The name the CLI and scene files use; `ALL` is in the order of the CLI help.
+name_table!(LightSampler { Bvh => "bvh", Power => "power", Uniform => "uniform" });
 
 impl fmt::Display for LightSampler {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
