@@ -259,7 +259,7 @@ fn apply_envmap_flags(loaded: &mut LoadedScene, a: &RenderArgs) -> Result<(), br
         return Err(bad("--envmap and --sky are exclusive: the map is the sky".into()));
     }
     let params = scene::sky_spec::SkyParams {
-        model: Some(scene::sky_spec::SkyModelKind::EnvMap),
+        model: Some(scene::sky_spec::SkyModelKind::EnvMap.name().to_string()),
         path: Some(path.display().to_string()),
         scale: a.envmap_scale,
         rotation_deg: a.envmap_rotation,

@@ -22,6 +22,7 @@ pub mod gltf;
 pub mod heightmap;
 pub mod medium;
 pub mod obj;
+pub mod params;
 pub mod primitives;
 pub mod procedural;
 pub mod scene_file;
@@ -32,6 +33,7 @@ pub mod texture;
 pub use self::gltf::load_gltf;
 pub use fog_spec::parse_fog_spec;
 pub use obj::load_obj;
+pub use params::ParamError;
 pub use scene_file::{SceneFile, load_scene_file, parse_scene_file, transform_from};
 pub use sky_spec::{parse_sky_model, sky_from_flags, sun_from_flags};
 

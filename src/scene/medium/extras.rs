@@ -1,9 +1,8 @@
 //! Media from glTF node `extras` (Blender Custom Properties), and stray medium keys.
 
-use super::kinds::{
-    EXTRAS_KEYS, EXTRAS_MEDIUM_KEYS, MediumError, MediumKind, PhaseKind, SpectrumValue,
-};
+use super::kinds::{EXTRAS_KEYS, EXTRAS_MEDIUM_KEYS, MediumKind, PhaseKind, SpectrumValue};
 use super::params::{MediumParams, MediumParts};
+use crate::scene::params::{Extras, ParamError};
 use crate::scene::types::*;
 use std::path::PathBuf;
 
@@ -15,46 +14,23 @@ use std::path::PathBuf;
 pub fn medium_from_extras(
     extras: &serde_json::Value,
     resolve: impl Fn(&str) -> PathBuf,
-) -> Result<Option<(MediumParts, Vec<String>)>, MediumError> {
-    let Some(obj) = extras.as_object() else { return Ok(None) };
-    let Some(kind_v) = obj.get("participating_medium") else { return Ok(None) };
+) -> Result<Option<(MediumParts, Vec<String>)>, ParamError> {
+    let Some(x) = Extras::of(extras) else { return Ok(None) };
     let k = &EXTRAS_KEYS;
     let kind_names = MediumKind::ALL.map(MediumKind::name).join(", ");
-    let kind = match kind_v.as_str() {
-        Some(s) => MediumKind::from_name(s).ok_or_else(|| {
-            MediumError::new(k.kind, format!("unknown medium kind \"{s}\" (expected {kind_names})"))
-        })?,
-        None => {
-            return Err(MediumError::new(
-                k.kind,
-                format!("expected a string ({kind_names}), got {kind_v}"),
-            ));
-        }
+    let Some(kind) = x.text(k.kind, &format!("a string ({kind_names})"))? else {
+        return Ok(None);
     };
-    let num = |key: &str| -> Result<Option<f32>, MediumError> {
-        match obj.get(key) {
-            None => Ok(None),
-            Some(v) => v
-                .as_f64()
-                .map(|x| Some(x as f32))
-                .ok_or_else(|| MediumError::new(key, format!("expected a number, got {v}"))),
-        }
-    };
-    let int = |key: &str| -> Result<Option<u32>, MediumError> {
-        match obj.get(key) {
-            None => Ok(None),
-            Some(v) => v.as_u64().and_then(|x| u32::try_from(x).ok()).map(Some).ok_or_else(|| {
-                MediumError::new(key, format!("expected a non-negative integer, got {v}"))
-            }),
-        }
-    };
-    let spectrum = |key: &str| -> Result<Option<SpectrumDesc>, MediumError> {
-        match obj.get(key) {
+    let kind = MediumKind::from_name(kind).ok_or_else(|| {
+        ParamError::new(k.kind, format!("unknown medium kind \"{kind}\" (expected {kind_names})"))
+    })?;
+    let spectrum = |key: &str| -> Result<Option<SpectrumDesc>, ParamError> {
+        match x.get(key) {
             None => Ok(None),
             Some(v) => serde_json::from_value::<SpectrumValue>(v.clone())
                 .map(|s| Some(s.into()))
                 .map_err(|_| {
-                    MediumError::new(
+                    ParamError::new(
                         key,
                         format!(
                             "expected a number, an [r, g, b] array or a [[nm, value], ...] \
@@ -64,44 +40,34 @@ pub fn medium_from_extras(
                 }),
         }
     };
-    let phase = match obj.get(k.phase) {
+    let names = PhaseKind::ALL.map(PhaseKind::name).join(", ");
+    let phase = match x.text(k.phase, &format!("a string ({names})"))? {
         None => None,
-        Some(v) => {
-            let names = PhaseKind::ALL.map(PhaseKind::name).join(", ");
-            let s = v.as_str().ok_or_else(|| {
-                MediumError::new(k.phase, format!("expected a string ({names}), got {v}"))
-            })?;
-            Some(PhaseKind::from_name(s).ok_or_else(|| {
-                MediumError::new(k.phase, format!("unknown phase \"{s}\" (expected {names})"))
-            })?)
-        }
+        Some(s) => Some(PhaseKind::from_name(s).ok_or_else(|| {
+            ParamError::new(k.phase, format!("unknown phase \"{s}\" (expected {names})"))
+        })?),
     };
-    let file = match obj.get(k.file) {
-        None => None,
-        Some(v) => Some(resolve(v.as_str().ok_or_else(|| {
-            MediumError::new(k.file, format!("expected a file name string, got {v}"))
-        })?)),
-    };
+    let file = x.text(k.file, "a file name string")?.map(&resolve);
     let params = MediumParams {
         kind: Some(kind),
         sigma_s: spectrum(k.sigma_s)?,
         sigma_a: spectrum(k.sigma_a)?,
-        visibility_m: num(k.visibility)?,
-        angstrom: num(k.angstrom)?,
-        albedo: num(k.albedo)?,
-        rayleigh: num(k.rayleigh)?,
+        visibility_m: x.num32(k.visibility)?,
+        angstrom: x.num32(k.angstrom)?,
+        albedo: x.num32(k.albedo)?,
+        rayleigh: x.num32(k.rayleigh)?,
         phase,
-        g: num(k.g)?,
-        droplet_um: num(k.droplet)?,
-        base_height_m: num(k.base_height)?,
-        scale_height_m: num(k.scale_height)?,
+        g: x.num32(k.g)?,
+        droplet_um: x.num32(k.droplet)?,
+        base_height_m: x.num32(k.base_height)?,
+        scale_height_m: x.num32(k.scale_height)?,
         file,
-        resolution: int(k.resolution)?,
-        seed: int(k.seed)?,
+        resolution: x.uint(k.resolution)?,
+        seed: x.uint(k.seed)?,
     };
     let parts = params.build(k, true)?;
     let unknown =
-        obj.keys().filter(|key| !EXTRAS_MEDIUM_KEYS.contains(&key.as_str())).cloned().collect();
+        x.0.keys().filter(|key| !EXTRAS_MEDIUM_KEYS.contains(&key.as_str())).cloned().collect();
     Ok(Some((parts, unknown)))
 }
 

@@ -1,4 +1,4 @@
-//! Medium kinds, phase names, coefficient values, the medium error, and how each syntax
+//! Medium kinds, phase names, coefficient values, and how each syntax
 //! spells the medium keys.
 
 use crate::scene::types::*;
@@ -75,22 +75,6 @@ impl From<SpectrumValue> for SpectrumDesc {
             SpectrumValue::Rgb(c) => SpectrumDesc::Rgb(c),
             SpectrumValue::Table(t) => SpectrumDesc::Table(t),
         }
-    }
-}
-
-/// A medium error: the key (as spelt in the syntax at hand, without prefix) and what is wrong.
-#[derive(Clone, Debug, PartialEq)]
-pub struct MediumError {
-    /// The offending key, e.g. `sigma_s` or `hg_g`.
-    pub key: String,
-    /// What is wrong, including the bad value.
-    pub message: String,
-}
-
-impl MediumError {
-    /// Builds an error for `key`.
-    pub fn new(key: &str, message: impl Into<String>) -> Self {
-        Self { key: key.to_string(), message: message.into() }
     }
 }
 

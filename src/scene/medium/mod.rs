@@ -4,9 +4,10 @@
 //! `--fog` command-line spec (`fog_spec`) — plus the KHR_materials_volume mapping.
 //!
 //! Each syntax fills a [`MediumParams`] ("what the user gave", every field `None` when not
-//! given) and calls [`MediumParams::build`], which applies the documented defaults and the
-//! range checks. Its errors ([`MediumError`]) carry the key *as the user spelt it in that
-//! syntax* (a [`KeyNames`] table per syntax), so the caller only adds its prefix
+//! given; a scene file's `[[medium]]` deserialises straight into it) and calls
+//! [`MediumParams::build`], which applies the documented defaults and the range checks. Its
+//! errors ([`ParamError`](crate::scene::ParamError)) carry the key *as the user spelt it in
+//! that syntax* (a [`KeyNames`] table per syntax), so the caller only adds its prefix
 //! (`medium[0].`, `nodes[4].extras.`, `--fog`).
 //!
 //! Defaults (shared by all three syntaxes):
@@ -17,7 +18,7 @@
 //!   Rayleigh for Rayleigh air, otherwise Henyey–Greenstein with [`DEFAULT_HG_G`].
 //!
 //! Layout: this file holds the shared defaults and limits; `kinds` has the medium kinds,
-//! phase names, [`SpectrumValue`], [`MediumError`] and each syntax's key names, `params`
+//! phase names, [`SpectrumValue`], and each syntax's key names, `params`
 //! the parameters and their validation, `length` lengths with units, `extras` media from
 //! glTF node extras, `volume` the KHR_materials_volume mapping and `boundary` the
 //! boundary-mesh helpers.
@@ -32,7 +33,7 @@ mod volume;
 pub use boundary::{merge_meshes, open_edge_count};
 pub use extras::{medium_from_extras, stray_medium_keys};
 pub use kinds::{
-    EXTRAS_KEYS, EXTRAS_MEDIUM_KEYS, FOG_KEYS, KeyNames, MediumError, MediumKind, PhaseKind,
+    EXTRAS_KEYS, EXTRAS_MEDIUM_KEYS, FOG_KEYS, KeyNames, MediumKind, PhaseKind,
     SpectrumValue, TOML_KEYS,
 };
 pub use length::{LengthValue, parse_length};

@@ -1,6 +1,7 @@
 //! Medium parameters as a syntax gave them: defaults and validation.
 
-use super::kinds::{KeyNames, MediumError, MediumKind, PhaseKind};
+use super::kinds::{KeyNames, MediumKind, PhaseKind};
+use crate::scene::params::ParamError;
 use super::{
     DEFAULT_ALBEDO, DEFAULT_ANGSTROM, DEFAULT_BASE_HEIGHT_M, DEFAULT_DROPLET_UM, DEFAULT_HG_G,
     DEFAULT_NOISE_RESOLUTION, DEFAULT_NOISE_SEED, MAX_ANGSTROM, MAX_DROPLET_UM,
@@ -73,10 +74,10 @@ fn finite_in(
     v: Option<f32>,
     ok: impl Fn(f32) -> bool,
     range: &str,
-) -> Result<(), MediumError> {
+) -> Result<(), ParamError> {
     match v {
         Some(x) if !(x.is_finite() && ok(x)) => {
-            Err(MediumError::new(key, format!("{x} must be finite and {range}")))
+            Err(ParamError::new(key, format!("{x} must be finite and {range}")))
         }
         _ => Ok(()),
     }
@@ -84,8 +85,8 @@ fn finite_in(
 
 /// Checks a coefficient spectrum: finite, ≥ 0; tables non-empty with strictly increasing
 /// positive wavelengths.
-pub fn check_spectrum(key: &str, s: &SpectrumDesc) -> Result<(), MediumError> {
-    let bad = |m: String| Err(MediumError::new(key, m));
+pub fn check_spectrum(key: &str, s: &SpectrumDesc) -> Result<(), ParamError> {
+    let bad = |m: String| Err(ParamError::new(key, m));
     match s {
         SpectrumDesc::Constant(c) => {
             if !(c.is_finite() && *c >= 0.0) {
@@ -126,14 +127,14 @@ pub fn check_spectrum(key: &str, s: &SpectrumDesc) -> Result<(), MediumError> {
 impl MediumParams {
     /// Applies defaults and validates. `bounded`: the medium has finite bounds (a box or a
     /// mesh); grid and noise media need them.
-    pub fn build(&self, k: &KeyNames, bounded: bool) -> Result<MediumParts, MediumError> {
+    pub fn build(&self, k: &KeyNames, bounded: bool) -> Result<MediumParts, ParamError> {
         let kind = self.kind.unwrap_or(if self.scale_height_m.is_some() {
             MediumKind::Height
         } else {
             MediumKind::Homogeneous
         });
-        let only_for = |key: &str, given: bool, what: &str| -> Result<(), MediumError> {
-            if given { Err(MediumError::new(key, format!("is only used {what}"))) } else { Ok(()) }
+        let only_for = |key: &str, given: bool, what: &str| -> Result<(), ParamError> {
+            if given { Err(ParamError::new(key, format!("is only used {what}"))) } else { Ok(()) }
         };
 
         // Coefficients: exactly one group.
@@ -147,7 +148,7 @@ impl MediumParams {
         .filter_map(|(given, key)| given.then_some(key))
         .collect();
         if let [first, second, ..] = groups.as_slice() {
-            return Err(MediumError::new(
+            return Err(ParamError::new(
                 second,
                 format!(
                     "conflicts with `{first}`: give exactly one of {}/{}, {} or {}",
@@ -184,7 +185,7 @@ impl MediumParams {
             finite_in(k.rayleigh, Some(s), |x| x > 0.0, "> 0 (1 = sea-level air)")?;
             CoefficientsDesc::RayleighAir { scale: s }
         } else {
-            return Err(MediumError::new(
+            return Err(ParamError::new(
                 k.sigma_s,
                 format!(
                     "a medium needs coefficients: `{}` (and/or `{}`), `{}` or `{}`",
@@ -194,9 +195,9 @@ impl MediumParams {
         };
 
         // Density.
-        let for_kind = |key: &str, given: bool, need: MediumKind| -> Result<(), MediumError> {
+        let for_kind = |key: &str, given: bool, need: MediumKind| -> Result<(), ParamError> {
             if given && kind != need {
-                Err(MediumError::new(
+                Err(ParamError::new(
                     key,
                     format!(
                         "is only used by {} media (this one is {}; set `{}`)",
@@ -218,7 +219,7 @@ impl MediumParams {
             MediumKind::Homogeneous => DensityDesc::Constant,
             MediumKind::Height => {
                 let h = self.scale_height_m.ok_or_else(|| {
-                    MediumError::new(k.scale_height, "required for height media (m, > 0)")
+                    ParamError::new(k.scale_height, "required for height media (m, > 0)")
                 })?;
                 finite_in(k.scale_height, Some(h), |x| x > 0.0, "> 0 m")?;
                 finite_in(k.base_height, self.base_height_m, |_| true, "in m")?;
@@ -231,16 +232,16 @@ impl MediumParams {
                 let f = self
                     .file
                     .clone()
-                    .ok_or_else(|| MediumError::new(k.file, "required for grid media"))?;
+                    .ok_or_else(|| ParamError::new(k.file, "required for grid media"))?;
                 if f.as_os_str().is_empty() {
-                    return Err(MediumError::new(k.file, "must not be empty"));
+                    return Err(ParamError::new(k.file, "must not be empty"));
                 }
                 DensityDesc::GridFile(f)
             }
             MediumKind::Noise => {
                 let resolution = self.resolution.unwrap_or(DEFAULT_NOISE_RESOLUTION);
                 if !(1..=MAX_NOISE_RESOLUTION).contains(&resolution) {
-                    return Err(MediumError::new(
+                    return Err(ParamError::new(
                         k.resolution,
                         format!("{resolution} not in 1..={MAX_NOISE_RESOLUTION}"),
                     ));
@@ -249,7 +250,7 @@ impl MediumParams {
             }
         };
         if matches!(kind, MediumKind::Grid | MediumKind::Noise) && !bounded {
-            return Err(MediumError::new(
+            return Err(ParamError::new(
                 k.bounds,
                 format!("a {} medium needs finite (box) bounds", kind.name()),
             ));
@@ -282,7 +283,7 @@ impl MediumParams {
             }
             None => match (self.g, self.droplet_um) {
                 (Some(_), Some(_)) => {
-                    return Err(MediumError::new(
+                    return Err(ParamError::new(
                         k.droplet,
                         format!(
                             "conflicts with `{}`: an HG asymmetry or a Mie droplet size, not both",

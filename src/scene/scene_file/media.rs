@@ -4,8 +4,9 @@
 use super::assets::transform_from;
 use super::checks::check_finite3;
 use crate::scene::error::SceneErrorKind as K;
+use crate::scene::params::ParamError;
 use crate::scene::medium::{
-    LengthValue, MediumError, MediumKind, MediumParams, PhaseKind, SpectrumValue, TOML_KEYS,
+    LengthValue, MediumKind, MediumParams, PhaseKind, SpectrumValue, TOML_KEYS,
 };
 use crate::scene::types::*;
 use glam::Vec3;
@@ -151,7 +152,7 @@ impl MediumSection {
     /// prefixes error keys; a grid `file` is joined to `dir` (the scene file's folder).
     pub fn to_medium_desc(&self, index: usize, dir: &Path) -> Result<MediumDesc, K> {
         let key = format!("medium[{index}]");
-        let named = |e: MediumError| K::InvalidValue {
+        let named = |e: ParamError| K::InvalidValue {
             key: format!("{key}.{}", e.key),
             message: e.message,
         };

@@ -1,11 +1,10 @@
 //! The sky and sun from glTF scene `extras` (Blender scene Custom Properties).
 
 use super::EXTRAS_SUN_TOLERANCE_DEG;
-use super::kinds::{
-    EXTRAS_SKY_KEYS, SKY_EXTRAS_KEYS, SUN_EXTRAS_KEYS, SkyError, SkyModelKind, model_names,
-};
+use super::kinds::{EXTRAS_SKY_KEYS, SKY_EXTRAS_KEYS, SUN_EXTRAS_KEYS, SkyModelKind, model_names};
 use super::sky::SkyParams;
 use super::sun::{SunParams, sun_angles};
+use crate::scene::params::{Extras, ParamError};
 use crate::scene::types::*;
 use glam::Vec3;
 
@@ -31,96 +30,44 @@ pub struct ExtrasSky {
 /// a warning is added when they differ from it by more than [`EXTRAS_SUN_TOLERANCE_DEG`].
 /// Other keys are ignored (Blender adds its own), except unknown `sky_*` / `sun_*` keys,
 /// which are warned about (probably misspelt). Errors name the extras key.
-pub fn sky_from_extras(extras: &serde_json::Value) -> Result<Option<ExtrasSky>, SkyError> {
-    let Some(obj) = extras.as_object() else { return Ok(None) };
-    let Some(model_v) = obj.get(SKY_EXTRAS_KEYS.model) else { return Ok(None) };
+pub fn sky_from_extras(extras: &serde_json::Value) -> Result<Option<ExtrasSky>, ParamError> {
+    let Some(x) = Extras::of(extras) else { return Ok(None) };
     let sk = &SKY_EXTRAS_KEYS;
     let uk = &SUN_EXTRAS_KEYS;
-    let model = match model_v.as_str() {
-        // The map path would be relative to the glTF file, which this parser does not know.
-        Some(s) if SkyModelKind::from_name(s) == Some(SkyModelKind::EnvMap) => {
-            return Err(SkyError::new(
-                sk.model,
-                "an envmap sky is not read from glTF extras: use a scene file `[sky] model = \"envmap\"` or --envmap FILE",
-            ));
-        }
-        Some(s) => SkyModelKind::from_name(s).ok_or_else(|| {
-            SkyError::new(
-                sk.model,
-                format!("unknown sky model \"{s}\" (expected {})", model_names()),
-            )
-        })?,
-        None => {
-            return Err(SkyError::new(
-                sk.model,
-                format!("expected a string ({}), got {model_v}", model_names()),
-            ));
-        }
+    let Some(model) = x.text(sk.model, &format!("a string ({})", model_names()))? else {
+        return Ok(None);
     };
-    let num = |key: &str| -> Result<Option<f64>, SkyError> {
-        match obj.get(key) {
-            None => Ok(None),
-            Some(v) => v
-                .as_f64()
-                .map(Some)
-                .ok_or_else(|| SkyError::new(key, format!("expected a number, got {v}"))),
-        }
-    };
-    let num32 = |key: &str| num(key).map(|v| v.map(|x| x as f32));
-    let text = |key: &str| -> Result<Option<String>, SkyError> {
-        match obj.get(key) {
-            None => Ok(None),
-            Some(v) => v
-                .as_str()
-                .map(|s| Some(s.to_string()))
-                .ok_or_else(|| SkyError::new(key, format!("expected a string, got {v}"))),
-        }
-    };
-    let vec3 = |key: &str| -> Result<Option<[f32; 3]>, SkyError> {
-        match obj.get(key) {
-            None => Ok(None),
-            Some(v) => match v.as_array().map(Vec::as_slice) {
-                Some([x, y, z]) => match (x.as_f64(), y.as_f64(), z.as_f64()) {
-                    (Some(x), Some(y), Some(z)) => Ok(Some([x as f32, y as f32, z as f32])),
-                    _ => Err(SkyError::new(key, format!("expected 3 numbers, got {v}"))),
-                },
-                _ => Err(SkyError::new(key, format!("expected an array of 3 numbers, got {v}"))),
-            },
-        }
-    };
-    // Blender writes boolean Custom Properties as true/false (older versions: 1/0).
-    let flag = |key: &str| -> Result<Option<bool>, SkyError> {
-        match obj.get(key) {
-            None => Ok(None),
-            Some(serde_json::Value::Bool(b)) => Ok(Some(*b)),
-            Some(v) if v.as_f64() == Some(0.0) => Ok(Some(false)),
-            Some(v) if v.as_f64() == Some(1.0) => Ok(Some(true)),
-            Some(v) => Err(SkyError::new(key, format!("expected true/false (or 1/0), got {v}"))),
-        }
-    };
+    // The map path would be relative to the glTF file, which this parser does not know.
+    if SkyModelKind::from_name(model) == Some(SkyModelKind::EnvMap) {
+        return Err(ParamError::new(
+            sk.model,
+            "an envmap sky is not read from glTF extras: use a scene file `[sky] model = \"envmap\"` or --envmap FILE",
+        ));
+    }
     let sky = SkyParams {
-        model: Some(model),
-        turbidity: num32(sk.turbidity)?,
-        ground_albedo: num32(sk.ground_albedo)?,
-        clearness: num32(sk.clearness)?,
-        brightness: num32(sk.brightness)?,
-        direct_normal: num32(sk.direct_normal)?,
-        diffuse_horizontal: num32(sk.diffuse_horizontal)?,
-        color: vec3(sk.color)?,
+        model: Some(model.to_string()),
+        turbidity: x.num32(sk.turbidity)?,
+        ground_albedo: x.num32(sk.ground_albedo)?,
+        clearness: x.num32(sk.clearness)?,
+        brightness: x.num32(sk.brightness)?,
+        direct_normal_w_m2: x.num32(sk.direct_normal)?,
+        diffuse_horizontal_w_m2: x.num32(sk.diffuse_horizontal)?,
+        color: x.vec3(sk.color)?,
         ..SkyParams::default()
     }
     .build(sk)?;
+    let text = |key: &str| x.text(key, "a string").map(|t| t.map(str::to_string));
     let mut sun_p = SunParams {
-        elevation_deg: num32(uk.elevation)?,
-        azimuth_deg: num32(uk.azimuth)?,
-        direction: vec3(uk.direction)?,
+        elevation_deg: x.num32(uk.elevation)?,
+        azimuth_deg: x.num32(uk.azimuth)?,
+        direction: x.vec3(uk.direction)?,
         date: text(uk.date)?,
         time_utc: text(uk.time_utc)?,
-        hour_utc: num(uk.hour_utc)?,
-        latitude_deg: num(uk.latitude)?,
-        longitude_deg: num(uk.longitude)?,
-        angular_diameter_deg: num32(uk.angular_diameter)?,
-        enabled: flag(uk.enabled)?,
+        hour_utc: x.num(uk.hour_utc)?,
+        latitude_deg: x.num(uk.latitude)?,
+        longitude_deg: x.num(uk.longitude)?,
+        angular_diameter_deg: x.num32(uk.angular_diameter)?,
+        enabled: x.flag(uk.enabled)?,
     };
     let mut warnings = Vec::new();
     let has_angles = sun_p.elevation_deg.is_some() || sun_p.azimuth_deg.is_some();
@@ -179,7 +126,8 @@ pub fn sky_from_extras(extras: &serde_json::Value) -> Result<Option<ExtrasSky>, 
         }
         None
     };
-    let unknown: Vec<&str> = obj
+    let unknown: Vec<&str> = x
+        .0
         .keys()
         .map(String::as_str)
         .filter(|k| {

@@ -14,7 +14,7 @@ fn model_params(spec: &str) -> Result<SkyParams, String> {
     let bad = |m: String| format!("--sky `{spec}`: {m}");
     let model = SkyModelKind::from_name(head)
         .ok_or_else(|| bad(format!("unknown sky model \"{head}\" (expected {})", model_names())))?;
-    let mut p = SkyParams { model: Some(model), ..SkyParams::default() };
+    let mut p = SkyParams { model: Some(head.to_string()), ..SkyParams::default() };
     let number = |s: &str| -> Result<f32, String> {
         match s.trim().parse::<f32>() {
             Ok(x) => Ok(x),
@@ -56,8 +56,8 @@ fn model_params(spec: &str) -> Result<SkyParams, String> {
                     let slot = match key.trim() {
                         "clearness" => &mut p.clearness,
                         "brightness" => &mut p.brightness,
-                        "direct_normal" => &mut p.direct_normal,
-                        "diffuse_horizontal" => &mut p.diffuse_horizontal,
+                        "direct_normal" => &mut p.direct_normal_w_m2,
+                        "diffuse_horizontal" => &mut p.diffuse_horizontal_w_m2,
                         other => {
                             return Err(bad(format!(
                                 "unknown key `{other}` (clearness, brightness, direct_normal, \
@@ -155,8 +155,12 @@ pub fn override_sky_from_flags(
         return Ok(None);
     }
     let kind = SkyModelKind::of(&sky.model);
-    let p =
-        SkyParams { model: Some(kind), turbidity, ground_albedo: albedo, ..SkyParams::default() };
+    let p = SkyParams {
+        model: Some(kind.name().to_string()),
+        turbidity,
+        ground_albedo: albedo,
+        ..SkyParams::default()
+    };
     let has = |flag: &str| -> Result<Option<SkyDesc>, String> {
         let (what, models) = if flag == k.turbidity {
             ("turbidity", "preetham, hosek-wilkie, physical")

@@ -1,4 +1,4 @@
-//! Sky model names, the sky/sun error, and how each syntax spells the sky and sun keys.
+//! Sky model names and how each syntax spells the sky and sun keys.
 
 use crate::names::name_table;
 use crate::scene::types::*;
@@ -57,23 +57,6 @@ impl SkyModelKind {
 /// "preetham, perez, hosek-wilkie (or hosek), uniform, envmap, none, physical".
 pub(super) fn model_names() -> String {
     "preetham, perez, hosek-wilkie (or hosek), uniform, envmap, none, physical".into()
-}
-
-/// A sky/sun error: the key (as spelt in the syntax at hand, without prefix) and what is
-/// wrong (including the bad value).
-#[derive(Clone, Debug, PartialEq)]
-pub struct SkyError {
-    /// The offending key, e.g. `turbidity`, `sun_elevation_deg`, `--sun-elevation`.
-    pub key: String,
-    /// What is wrong.
-    pub message: String,
-}
-
-impl SkyError {
-    /// Builds an error for `key`.
-    pub fn new(key: &str, message: impl Into<String>) -> Self {
-        Self { key: key.to_string(), message: message.into() }
-    }
 }
 
 /// How one syntax spells each sky parameter.

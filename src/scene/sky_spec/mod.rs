@@ -6,10 +6,11 @@
 //! `--sun-azimuth`, `--no-sun`).
 //!
 //! Each syntax fills a [`SkyParams`] / [`SunParams`] ("what the user gave", every field
-//! `None` when not given) and calls `build`, which applies the range checks and the rules
-//! below. Errors ([`SkyError`]) carry the key *as the user spelt it in that syntax* (a
-//! [`SkyKeyNames`] / [`SunKeyNames`] table per syntax), so the caller only adds its prefix
-//! (`sky.`, `scenes[0].extras.`).
+//! `None` when not given; a scene file's `[sky]` / `[sun]` deserialise straight into them)
+//! and calls `build`, which applies the range checks and the rules below. Errors
+//! ([`ParamError`](crate::scene::ParamError)) carry the key *as the user spelt it in that
+//! syntax* (a [`SkyKeyNames`] / [`SunKeyNames`] table per syntax), so the caller only adds
+//! its prefix (`sky.`, `scenes[0].extras.`).
 //!
 //! Sky rules:
 //! - `model` is required: `preetham`, `perez`, `hosek-wilkie` (also `hosek`,
@@ -36,8 +37,8 @@
 //! Conventions: +Y up; elevation e and azimuth a point along (cos e cos a, sin e,
 //! cos e sin a), azimuth measured from +X toward +Z; north = −Z, east = +X.
 //!
-//! Layout: this file holds the shared defaults and ranges; `kinds` has the model names,
-//! [`SkyError`] and each syntax's key names, `sky` and `sun` the parameters and their
+//! Layout: this file holds the shared defaults and ranges; `kinds` has the model names
+//! and each syntax's key names, `sky` and `sun` the parameters and their
 //! validation (with the date/time parsing and sun angles), `extras` the glTF scene-extras
 //! reader and `flags` the command-line flags and `--sky` model strings.
 
@@ -53,7 +54,7 @@ pub use flags::{
 };
 pub use kinds::{
     EXTRAS_SKY_KEYS, SKY_EXTRAS_KEYS, SKY_FLAG_KEYS, SKY_TOML_KEYS, SUN_EXTRAS_KEYS, SUN_FLAG_KEYS,
-    SUN_TOML_KEYS, SkyError, SkyKeyNames, SkyModelKind, SunKeyNames,
+    SUN_TOML_KEYS, SkyKeyNames, SkyModelKind, SunKeyNames,
 };
 pub use sky::SkyParams;
 pub use sun::{SunParams, parse_date, parse_time, sun_angles, sun_direction};

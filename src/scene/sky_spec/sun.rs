@@ -1,6 +1,7 @@
 //! Sun parameters and their validation: dates, times, and sun directions and angles.
 
-use super::kinds::{SkyError, SunKeyNames};
+use super::kinds::SunKeyNames;
+use crate::scene::params::ParamError;
 use super::{DEFAULT_SUN_AZIMUTH_DEG, MAX_SUN_ANGULAR_DIAMETER_DEG, MAX_YEAR, MIN_YEAR};
 use crate::scene::types::*;
 use glam::Vec3;
@@ -120,7 +121,7 @@ pub fn sun_angles(direction: Vec3) -> (f32, f32) {
 
 impl SunParams {
     /// Validates (see the [module docs](super)) and builds the sun.
-    pub fn build(&self, k: &SunKeyNames) -> Result<SunDesc, SkyError> {
+    pub fn build(&self, k: &SunKeyNames) -> Result<SunDesc, ParamError> {
         let angles = self.elevation_deg.is_some() || self.azimuth_deg.is_some();
         let geo = self.date.is_some()
             || self.time_utc.is_some()
@@ -148,7 +149,7 @@ impl SunParams {
         .collect();
         let position = match forms.as_slice() {
             [] => {
-                return Err(SkyError::new(
+                return Err(ParamError::new(
                     k.elevation,
                     format!(
                         "a sun needs a position: {} (with optional {}), {}, or {} + {} (or {}) \
@@ -165,24 +166,24 @@ impl SunParams {
                 ));
             }
             [first, second, ..] => {
-                return Err(SkyError::new(
+                return Err(ParamError::new(
                     second,
                     format!("conflicts with `{first}`: give exactly one sun position"),
                 ));
             }
             [_] if angles => {
                 let e = self.elevation_deg.ok_or_else(|| {
-                    SkyError::new(k.elevation, format!("required with {}", k.azimuth))
+                    ParamError::new(k.elevation, format!("required with {}", k.azimuth))
                 })?;
                 if !(-90.0..=90.0).contains(&e) {
-                    return Err(SkyError::new(
+                    return Err(ParamError::new(
                         k.elevation,
                         format!("elevation {e}° not in [-90, 90]"),
                     ));
                 }
                 let a = self.azimuth_deg.unwrap_or(DEFAULT_SUN_AZIMUTH_DEG);
                 if !a.is_finite() {
-                    return Err(SkyError::new(k.azimuth, format!("azimuth {a} must be finite")));
+                    return Err(ParamError::new(k.azimuth, format!("azimuth {a} must be finite")));
                 }
                 SunPosition::Angles { elevation_deg: e, azimuth_deg: a }
             }
@@ -190,13 +191,13 @@ impl SunParams {
                 let d = self.direction.unwrap_or_default();
                 let v = Vec3::from_array(d);
                 let n = v.try_normalize().filter(|_| v.is_finite()).ok_or_else(|| {
-                    SkyError::new(k.direction, format!("{d:?} must be finite and non-zero"))
+                    ParamError::new(k.direction, format!("{d:?} must be finite and non-zero"))
                 })?;
                 SunPosition::Direction(n.to_array())
             }
             [_] => {
                 let date = self.date.as_deref().ok_or_else(|| {
-                    SkyError::new(
+                    ParamError::new(
                         k.date,
                         format!(
                             "required with {} / {} / {} / {}",
@@ -204,24 +205,24 @@ impl SunParams {
                         ),
                     )
                 })?;
-                let (year, month, day) = parse_date(date).map_err(|m| SkyError::new(k.date, m))?;
+                let (year, month, day) = parse_date(date).map_err(|m| ParamError::new(k.date, m))?;
                 let hour_utc = match (self.time_utc.as_deref(), self.hour_utc) {
                     (Some(_), Some(_)) => {
-                        return Err(SkyError::new(
+                        return Err(ParamError::new(
                             k.hour_utc,
                             format!("conflicts with `{}`: give one of them", k.time_utc),
                         ));
                     }
                     (None, None) => {
-                        return Err(SkyError::new(
+                        return Err(ParamError::new(
                             k.time_utc,
                             format!("required with {} (or give {})", k.date, k.hour_utc),
                         ));
                     }
-                    (Some(t), None) => parse_time(t).map_err(|m| SkyError::new(k.time_utc, m))?,
+                    (Some(t), None) => parse_time(t).map_err(|m| ParamError::new(k.time_utc, m))?,
                     (None, Some(h)) => {
                         if !(h.is_finite() && (0.0..24.0).contains(&h)) {
-                            return Err(SkyError::new(
+                            return Err(ParamError::new(
                                 k.hour_utc,
                                 format!("{h} h must be finite and in [0, 24)"),
                             ));
@@ -231,12 +232,12 @@ impl SunParams {
                 };
                 let coord = |key: &str, v: Option<f64>, max: f64, what: &str| {
                     let v = v.ok_or_else(|| {
-                        SkyError::new(key, format!("required with {} ({what})", k.date))
+                        ParamError::new(key, format!("required with {} ({what})", k.date))
                     })?;
                     if v.is_finite() && (-max..=max).contains(&v) {
                         Ok(v)
                     } else {
-                        Err(SkyError::new(key, format!("{v}° not in [-{max}, {max}] ({what})")))
+                        Err(ParamError::new(key, format!("{v}° not in [-{max}, {max}] ({what})")))
                     }
                 };
                 SunPosition::Geographic {
@@ -252,7 +253,7 @@ impl SunParams {
         if let Some(d) = self.angular_diameter_deg
             && !(d.is_finite() && d > 0.0 && d <= MAX_SUN_ANGULAR_DIAMETER_DEG)
         {
-            return Err(SkyError::new(
+            return Err(ParamError::new(
                 k.angular_diameter,
                 format!("{d}° not in (0, {MAX_SUN_ANGULAR_DIAMETER_DEG}]"),
             ));
