@@ -60,7 +60,6 @@ pub fn parse_fog_spec(spec: &str) -> Result<MediumDesc, String> {
     let mut p = MediumParams::default();
     let mut min: Option<Vec3> = None;
     let mut max: Option<Vec3> = None;
-    let mut name = FOG_NAME.to_string();
     for item in spec.split(',') {
         let item = item.trim();
         if item.is_empty() {
@@ -126,7 +125,7 @@ pub fn parse_fog_spec(spec: &str) -> Result<MediumDesc, String> {
             "base" => p.base_height_m = Some(parse_length(v).map_err(bad)?),
             "min" => min = Some(vec3(v).map_err(bad)?),
             "max" => max = Some(vec3(v).map_err(bad)?),
-            _ => name = v.to_string(),
+            _ => p.name = Some(v.to_string()),
         }
     }
     if given.is_empty() {
@@ -164,7 +163,7 @@ pub fn parse_fog_spec(spec: &str) -> Result<MediumDesc, String> {
         }
         None => format!("--fog `{}`: `{}`: {}", spec.trim(), e.key, e.message),
     })?;
-    Ok(parts.into_desc(name, bounds))
+    Ok(parts.into_desc(p.name.unwrap_or_else(|| FOG_NAME.to_string()), bounds))
 }
 
 fn keys() -> String {

@@ -52,7 +52,7 @@ pub fn medium_from_extras(
         kind: Some(kind),
         sigma_s: spectrum(k.sigma_s)?,
         sigma_a: spectrum(k.sigma_a)?,
-        visibility_m: x.num32(k.visibility)?,
+        visibility_m: x.num32(k.visibility_m)?,
         angstrom: x.num32(k.angstrom)?,
         albedo: x.num32(k.albedo)?,
         rayleigh: x.num32(k.rayleigh)?,
@@ -64,6 +64,7 @@ pub fn medium_from_extras(
         file,
         resolution: x.uint(k.resolution)?,
         seed: x.uint(k.seed)?,
+        ..MediumParams::default()
     };
     let parts = params.build(k, true)?;
     let unknown =

@@ -1,8 +1,8 @@
 //! Medium kinds, phase names, coefficient values, and how each syntax
 //! spells the medium keys.
 
-use crate::scene::types::*;
 use crate::names::name_table;
+use crate::scene::types::*;
 use serde::Deserialize;
 
 /// Medium kinds (`[[medium]] kind`, extras `participating_medium`, `--fog kind=`).
@@ -87,8 +87,10 @@ pub struct KeyNames {
     pub sigma_s: &'static str,
     /// σ_a key.
     pub sigma_a: &'static str,
-    /// Visibility key.
+    /// Visibility key (with a unit; a syntax that has only a metres key names that here).
     pub visibility: &'static str,
+    /// Visibility-in-metres key.
+    pub visibility_m: &'static str,
     /// Ångström exponent key.
     pub angstrom: &'static str,
     /// Albedo key.
@@ -121,6 +123,7 @@ pub const TOML_KEYS: KeyNames = KeyNames {
     sigma_s: "sigma_s",
     sigma_a: "sigma_a",
     visibility: "visibility",
+    visibility_m: "visibility_m",
     angstrom: "angstrom",
     albedo: "albedo",
     rayleigh: "rayleigh",
@@ -141,6 +144,7 @@ pub const EXTRAS_KEYS: KeyNames = KeyNames {
     sigma_s: "sigma_s_per_m",
     sigma_a: "sigma_a_per_m",
     visibility: "visibility_m",
+    visibility_m: "visibility_m",
     angstrom: "angstrom",
     albedo: "albedo",
     rayleigh: "rayleigh",
@@ -161,6 +165,7 @@ pub const FOG_KEYS: KeyNames = KeyNames {
     sigma_s: "sigma_s",
     sigma_a: "sigma_a",
     visibility: "visibility",
+    visibility_m: "visibility",
     angstrom: "angstrom",
     albedo: "albedo",
     rayleigh: "rayleigh",

@@ -20,10 +20,12 @@
 //! Layout: this file holds the shared defaults and limits; `kinds` has the medium kinds,
 //! phase names, [`SpectrumValue`], and each syntax's key names, `params`
 //! the parameters and their validation, `length` lengths with units, `extras` media from
-//! glTF node extras, `volume` the KHR_materials_volume mapping and `boundary` the
+//! glTF node extras, `volume` the KHR_materials_volume mapping and `bounds` the
+//! `[medium.bounds]` box and `boundary` the
 //! boundary-mesh helpers.
 
 mod boundary;
+mod bounds;
 mod extras;
 mod kinds;
 mod length;
@@ -31,10 +33,11 @@ mod params;
 mod volume;
 
 pub use boundary::{merge_meshes, open_edge_count};
+pub use bounds::{BoundsKind, BoundsSection};
 pub use extras::{medium_from_extras, stray_medium_keys};
 pub use kinds::{
-    EXTRAS_KEYS, EXTRAS_MEDIUM_KEYS, FOG_KEYS, KeyNames, MediumKind, PhaseKind,
-    SpectrumValue, TOML_KEYS,
+    EXTRAS_KEYS, EXTRAS_MEDIUM_KEYS, FOG_KEYS, KeyNames, MediumKind, PhaseKind, SpectrumValue,
+    TOML_KEYS,
 };
 pub use length::{LengthValue, parse_length};
 pub use params::{MediumParams, MediumParts, check_spectrum};

@@ -1,48 +1,84 @@
 //! Medium parameters as a syntax gave them: defaults and validation.
 
-use super::kinds::{KeyNames, MediumKind, PhaseKind};
-use crate::scene::params::ParamError;
+use super::bounds::BoundsSection;
+use super::kinds::{KeyNames, MediumKind, PhaseKind, SpectrumValue};
+use super::length::LengthValue;
 use super::{
     DEFAULT_ALBEDO, DEFAULT_ANGSTROM, DEFAULT_BASE_HEIGHT_M, DEFAULT_DROPLET_UM, DEFAULT_HG_G,
     DEFAULT_NOISE_RESOLUTION, DEFAULT_NOISE_SEED, MAX_ANGSTROM, MAX_DROPLET_UM,
     MAX_NOISE_RESOLUTION,
 };
+use crate::scene::params::ParamError;
 use crate::scene::types::*;
+use serde::Deserialize;
 use std::path::PathBuf;
 
-/// Medium parameters as a syntax gave them (`None` = not given), before defaults/validation.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// Medium parameters as a syntax gave them (`None` = not given), before defaults and
+/// validation. A scene file's `[[medium]]` deserialises straight into it (its keys are the
+/// field names, but `base_height` / `scale_height`); glTF node extras and `--fog` fill it
+/// by their own key names ([`KeyNames`]), and [`MediumParams::build`] checks all three
+/// alike. A medium needs coefficients: exactly one of `sigma_s`/`sigma_a`, a visibility, or
+/// `rayleigh`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MediumParams {
-    /// Kind (`None` → height if a scale height is given, else homogeneous).
+    /// Name for `brume info` and errors (default: `medium[i]`, the glTF node's name, `fog`).
+    pub name: Option<String>,
+    /// `homogeneous` | `height` | `grid` | `noise` (`None` → height if a scale height is
+    /// given, else homogeneous).
     pub kind: Option<MediumKind>,
-    /// σ_s, m⁻¹.
+    /// Scattering coefficient σ_s, m⁻¹, ≥ 0: a number, `[r, g, b]` (linear Rec.709,
+    /// upsampled) or `[[nm, value], ...]`. Default 0 when only `sigma_a` is given.
+    #[serde(default, deserialize_with = "spectrum")]
     pub sigma_s: Option<SpectrumDesc>,
-    /// σ_a, m⁻¹.
+    /// Absorption coefficient σ_a, m⁻¹, ≥ 0, same forms. Default 0 when only `sigma_s` is
+    /// given.
+    #[serde(default, deserialize_with = "spectrum")]
     pub sigma_a: Option<SpectrumDesc>,
-    /// Meteorological visibility, m.
+    /// Meteorological visibility, > 0, with a unit: a number of metres or a string
+    /// (`"300m"`, `"2km"`); σ_t(550 nm) = 3.912 / V (Koschmieder). Not with `visibility_m`.
+    pub visibility: Option<LengthValue>,
+    /// Meteorological visibility, m, > 0 (the spelling of a syntax whose visibility is a
+    /// plain number of metres; not with `visibility`).
     pub visibility_m: Option<f32>,
-    /// Ångström exponent (with visibility).
+    /// Ångström exponent α, dimensionless, in [0, 4] (with a visibility only; default 0 =
+    /// grey fog; ≈ 1.3 haze).
     pub angstrom: Option<f32>,
-    /// Single-scattering albedo (with visibility).
+    /// Single-scattering albedo, dimensionless, in [0, 1] (with a visibility only; default
+    /// 1 = water fog).
     pub albedo: Option<f32>,
-    /// Rayleigh-air scale.
+    /// Clear air: multiple of sea-level Rayleigh scattering, dimensionless, > 0 (phase
+    /// defaults to Rayleigh).
     pub rayleigh: Option<f32>,
-    /// Phase function.
+    /// `isotropic` | `rayleigh` | `hg` | `mie` (default: hg with `g`, mie with a droplet
+    /// diameter, rayleigh for `rayleigh` air, else hg with g = 0.8).
     pub phase: Option<PhaseKind>,
-    /// HG asymmetry.
+    /// Henyey–Greenstein asymmetry, dimensionless, in (−1, 1) (default 0.8).
     pub g: Option<f32>,
-    /// Droplet diameter, µm.
+    /// Approximate-Mie droplet diameter, µm, in (0, 50] (default 10).
     pub droplet_um: Option<f32>,
-    /// Height fog base height, m.
+    /// Height fog: world y where the density is 1, m (default 0).
+    #[serde(rename = "base_height")]
     pub base_height_m: Option<f32>,
-    /// Height fog scale height, m.
+    /// Height fog: scale height H, m, > 0 (required for `kind = "height"`).
+    #[serde(rename = "scale_height")]
     pub scale_height_m: Option<f32>,
-    /// Grid file (already resolved against the referring file's folder by the caller).
+    /// Grid: density grid file (required for `kind = "grid"`). [`MediumParams::build`]
+    /// takes it as it is: the caller resolves it against the referring file's folder.
     pub file: Option<PathBuf>,
-    /// Noise voxels per side.
+    /// Noise: voxels per side, 1..=512 (default 64).
     pub resolution: Option<u32>,
-    /// Noise seed.
+    /// Noise: seed (default 0).
     pub seed: Option<u32>,
+    /// Scene file only, `[medium.bounds]` (absent = infinite; grid and noise media need a
+    /// box). glTF media are bounded by their mesh and `--fog` by `min`/`max`, which their
+    /// readers turn into the `bounded` argument of [`MediumParams::build`].
+    pub bounds: Option<BoundsSection>,
+}
+
+/// A coefficient in any of [`SpectrumValue`]'s forms.
+fn spectrum<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<SpectrumDesc>, D::Error> {
+    Ok(Option::<SpectrumValue>::deserialize(d)?.map(Into::into))
 }
 
 /// What [`MediumParams::build`] produces (everything of a [`MediumDesc`] but name and bounds).
@@ -137,11 +173,26 @@ impl MediumParams {
             if given { Err(ParamError::new(key, format!("is only used {what}"))) } else { Ok(()) }
         };
 
+        // A visibility, with its unit or in metres, and the key it was given by.
+        let (vk, visibility_m) = match (&self.visibility, self.visibility_m) {
+            (Some(_), Some(_)) => {
+                return Err(ParamError::new(
+                    k.visibility_m,
+                    format!("conflicts with `{}`: give one of them", k.visibility),
+                ));
+            }
+            (Some(v), None) => {
+                (k.visibility, Some(v.metres().map_err(|m| ParamError::new(k.visibility, m))?))
+            }
+            (None, Some(v)) => (k.visibility_m, Some(v)),
+            (None, None) => (k.visibility, None),
+        };
+
         // Coefficients: exactly one group.
         let explicit = self.sigma_s.is_some() || self.sigma_a.is_some();
         let groups: Vec<&str> = [
             (explicit, if self.sigma_s.is_some() { k.sigma_s } else { k.sigma_a }),
-            (self.visibility_m.is_some(), k.visibility),
+            (visibility_m.is_some(), vk),
             (self.rayleigh.is_some(), k.rayleigh),
         ]
         .into_iter()
@@ -152,13 +203,13 @@ impl MediumParams {
                 second,
                 format!(
                     "conflicts with `{first}`: give exactly one of {}/{}, {} or {}",
-                    k.sigma_s, k.sigma_a, k.visibility, k.rayleigh
+                    k.sigma_s, k.sigma_a, vk, k.rayleigh
                 ),
             ));
         }
-        if self.visibility_m.is_none() {
-            only_for(k.angstrom, self.angstrom.is_some(), &format!("with `{}`", k.visibility))?;
-            only_for(k.albedo, self.albedo.is_some(), &format!("with `{}`", k.visibility))?;
+        if visibility_m.is_none() {
+            only_for(k.angstrom, self.angstrom.is_some(), &format!("with `{}`", vk))?;
+            only_for(k.albedo, self.albedo.is_some(), &format!("with `{}`", vk))?;
         }
         let coefficients = if explicit {
             let zero = SpectrumDesc::Constant(0.0);
@@ -167,8 +218,8 @@ impl MediumParams {
             check_spectrum(k.sigma_s, &sigma_s)?;
             check_spectrum(k.sigma_a, &sigma_a)?;
             CoefficientsDesc::Explicit { sigma_s, sigma_a }
-        } else if let Some(v) = self.visibility_m {
-            finite_in(k.visibility, Some(v), |x| x > 0.0, "> 0 m")?;
+        } else if let Some(v) = visibility_m {
+            finite_in(vk, Some(v), |x| x > 0.0, "> 0 m")?;
             finite_in(
                 k.angstrom,
                 self.angstrom,
@@ -189,7 +240,7 @@ impl MediumParams {
                 k.sigma_s,
                 format!(
                     "a medium needs coefficients: `{}` (and/or `{}`), `{}` or `{}`",
-                    k.sigma_s, k.sigma_a, k.visibility, k.rayleigh
+                    k.sigma_s, k.sigma_a, vk, k.rayleigh
                 ),
             ));
         };

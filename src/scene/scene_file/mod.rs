@@ -42,13 +42,14 @@ mod sky;
 mod span;
 mod unknown;
 
+pub use crate::scene::medium::{BoundsKind, BoundsSection};
 pub use assets::{AssetEntry, Scale, transform_from};
 pub use camera::{CameraLensOptions, CameraSection, DEFAULT_YFOV_DEG, parse_equirect};
 pub use ground::{GROUND_MODES, GroundSection};
 pub use lights::{
     DEFAULT_ILLUMINANCE, DEFAULT_INTENSITY, DEFAULT_OUTER_CONE_DEG, LightSection, LightType,
 };
-pub use media::{BoundsKind, BoundsSection, MediumSection};
+pub use media::MediumSection;
 pub use objects::{MaterialSection, ObjectKind, ObjectSection};
 pub use parse::{parse_scene_file, parse_scene_str};
 pub use render::{RenderSection, ToneMap};

@@ -3,9 +3,7 @@
 
 use crate::scene::error::SceneErrorKind as K;
 use crate::scene::params::ParamError;
-use crate::scene::sky_spec::{
-    SKY_TOML_KEYS, SUN_TOML_KEYS, SkyParams, SunParams,
-};
+use crate::scene::sky_spec::{SKY_TOML_KEYS, SUN_TOML_KEYS, SkyParams, SunParams};
 use crate::scene::types::*;
 
 /// `[sky]`: which sky model and its parameters. A key the model does not use is an error.

@@ -126,14 +126,13 @@ pub fn sky_from_extras(extras: &serde_json::Value) -> Result<Option<ExtrasSky>, 
         }
         None
     };
-    let unknown: Vec<&str> = x
-        .0
-        .keys()
-        .map(String::as_str)
-        .filter(|k| {
-            (k.starts_with("sky_") || k.starts_with("sun_")) && !EXTRAS_SKY_KEYS.contains(k)
-        })
-        .collect();
+    let unknown: Vec<&str> =
+        x.0.keys()
+            .map(String::as_str)
+            .filter(|k| {
+                (k.starts_with("sky_") || k.starts_with("sun_")) && !EXTRAS_SKY_KEYS.contains(k)
+            })
+            .collect();
     if !unknown.is_empty() {
         warnings.push(format!(
             "scene extras: {} are not sky/sun keys (misspelt?); ignored",

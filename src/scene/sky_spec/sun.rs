@@ -1,8 +1,8 @@
 //! Sun parameters and their validation: dates, times, and sun directions and angles.
 
 use super::kinds::SunKeyNames;
-use crate::scene::params::ParamError;
 use super::{DEFAULT_SUN_AZIMUTH_DEG, MAX_SUN_ANGULAR_DIAMETER_DEG, MAX_YEAR, MIN_YEAR};
+use crate::scene::params::ParamError;
 use crate::scene::types::*;
 use glam::Vec3;
 
@@ -205,7 +205,8 @@ impl SunParams {
                         ),
                     )
                 })?;
-                let (year, month, day) = parse_date(date).map_err(|m| ParamError::new(k.date, m))?;
+                let (year, month, day) =
+                    parse_date(date).map_err(|m| ParamError::new(k.date, m))?;
                 let hour_utc = match (self.time_utc.as_deref(), self.hour_utc) {
                     (Some(_), Some(_)) => {
                         return Err(ParamError::new(
