@@ -423,11 +423,30 @@ mod tests {
         let g = MediumParams { g: Some(-1.0), ..sigma(0.1, 0.0) };
         assert_eq!(err_key(&g, false), "g", "g = −1 excluded");
         let both = MediumParams { visibility_m: Some(100.0), ..sigma(0.1, 0.0) };
-        assert_eq!(err_key(&both, false), "visibility", "conflicting coefficient groups");
+        assert_eq!(err_key(&both, false), "visibility_m", "conflicting coefficient groups");
+        let text = |t: &str| Some(LengthValue::Text(t.into()));
+        let both = MediumParams { visibility: text("300m"), ..sigma(0.1, 0.0) };
+        assert_eq!(err_key(&both, false), "visibility", "the key that was typed");
+        let twice = MediumParams {
+            visibility: text("300m"),
+            visibility_m: Some(300.0),
+            ..Default::default()
+        };
+        assert_eq!(err_key(&twice, false), "visibility_m", "visibility given twice");
+        let unit = MediumParams { visibility: text("3 furlongs"), ..Default::default() };
+        assert_eq!(err_key(&unit, false), "visibility", "unknown unit");
+        let km = MediumParams { visibility: text("2km"), ..Default::default() };
+        assert!(
+            matches!(
+                km.build(&TOML_KEYS, false).map(|p| p.coefficients),
+                Ok(CoefficientsDesc::Visibility { visibility_m, .. }) if visibility_m == 2000.0
+            ),
+            "2km is 2000 m"
+        );
         let none = MediumParams::default();
         assert_eq!(err_key(&none, false), "sigma_s", "no coefficients");
         let vis = MediumParams { visibility_m: Some(0.0), ..Default::default() };
-        assert_eq!(err_key(&vis, false), "visibility", "zero visibility");
+        assert_eq!(err_key(&vis, false), "visibility_m", "zero visibility");
         let alb = MediumParams { albedo: Some(0.5), ..sigma(0.1, 0.0) };
         assert_eq!(err_key(&alb, false), "albedo", "albedo without visibility");
         let h = MediumParams {
