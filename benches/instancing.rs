@@ -6,6 +6,11 @@
 //! Run: `cargo bench --bench instancing` (a few samples: the flattened build is seconds).
 //! The memory figures are printed once (bytes from element counts,
 //! `SceneGeometry::memory_bytes`). Results are recorded in the README.
+//!
+//! Recorded (moved here from `src/accel/mod.rs`, where the reasoning stays): instancing was
+//! faster per ray even for the 1000 well-separated 12-triangle boxes (1.3× the flattened
+//! throughput), and slower (0.57×) for 1000 spheres packed so that ~7 overlap at a point —
+//! the case `--instancing off` is for.
 
 use std::sync::{Arc, LazyLock};
 

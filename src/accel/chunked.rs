@@ -15,10 +15,10 @@
 //!
 //! Sets up to `split_above` primitives are built in one piece by obvhs's `build_cwbvh`.
 //! The Morton codes use one scale for all axes, so a flat set (a terrain) is cut across
-//! its extent, not into thin slabs. Measured on a 1 M-triangle terrain (100 k incoherent
-//! rays, `piece_quality_report`), pieces of 2¹⁴ need ~10 % fewer node visits than one piece
-//! and as many leaf tests; on 1 M small triangles in 300 clusters ~10 % more node visits and
-//! ~13 % fewer leaf tests.
+//! its extent, not into thin slabs. Building in pieces changes the tree's quality only a
+//! little, for better or worse with the scene (fewer node visits on a terrain, more on
+//! clustered triangles): `piece_quality_report` measures it, and `benches/README.md` has
+//! the recorded numbers.
 
 use std::collections::VecDeque;
 use std::ops::Range;
@@ -452,7 +452,7 @@ mod tests {
     /// terrain (as in `benches/bvh.rs`) and, with `CLUSTERS=1`, on 1 M small triangles in
     /// 300 clusters over a two-triangle ground. Run with
     /// `cargo test --release --lib piece_quality_report -- --ignored --nocapture`
-    /// (measured numbers in the README).
+    /// (recorded numbers in `benches/README.md` and the README).
     #[test]
     #[ignore]
     fn piece_quality_report() {

@@ -10,10 +10,10 @@
 //!
 //! A scene with no instances has no top level and traces exactly as a one-level BVH. By
 //! default every mesh placed at least twice is instanced ([`Instancing::On`]); `Off`
-//! flattens every copy. `benches/instancing.rs` measured instancing faster per ray for
-//! well-separated copies, even of 12-triangle boxes (their 1000 copies: 1.3×), and slower
-//! (0.57×) where many copies overlap (1000 spheres packed so ~7 overlap at a point: the top
-//! level cannot separate them, a flat BVH splits inside them), hence the switch.
+//! flattens every copy. Instancing is faster per ray for well-separated copies, even of
+//! small meshes, and slower where many copies overlap (the top level cannot separate them,
+//! a flat BVH splits inside them), hence the switch; `benches/instancing.rs` measures both
+//! (its header has the recorded ratios).
 //!
 //! Memory: per primitive a set stores its three vertices in BVH order (36 B) and its
 //! material (4 B), plus vertex indices (12 B) only when some mesh of the set has shading

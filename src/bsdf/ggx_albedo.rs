@@ -13,7 +13,7 @@
 //! [`super::prepare_albedo_tables`]; else on first use), from the lobe itself: 32 × 32
 //! (μ, roughness) grid points, each an estimate with 32 × 32 stratified visible-normal
 //! samples (Heitz 2018, each sample's weight is exactly `G₂/G₁(wo)` for F = 1), about 1 M
-//! lobe evaluations (~10 ms). The integrand is smooth, so the stratified estimate is within
+//! lobe evaluations (a one-off cost; the recorded time is in `benches/README.md`). The integrand is smooth, so the stratified estimate is within
 //! ~1e-3 of the integral; bilinear lookup between grid points adds a few 1e-3 (measured by
 //! the furnace test in `metal_rough.rs`).
 

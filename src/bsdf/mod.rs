@@ -29,7 +29,7 @@ pub use metal_rough::MetalRoughBsdf;
 pub use microfacet::{MAX_ALPHA, MIN_ALPHA, TrowbridgeReitz};
 
 /// Builds the tabulated albedos that BSDFs would otherwise build on first use: the GGX albedo of the
-/// Kulla–Conty metal compensation and of thin rough glass ([`ggx_albedo`], ~10 ms), and the
+/// Kulla–Conty metal compensation and of thin rough glass ([`ggx_albedo`], ~1 M lobe evaluations), and the
 /// rough-dielectric energy of solid rough glass ([`dielectric_albedo`], ~1 M lobe
 /// evaluations over the rayon pool). The Build stage calls this (through
 /// [`crate::material::MaterialTable::new`]) for the tables its materials need, so their

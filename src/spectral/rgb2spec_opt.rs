@@ -14,8 +14,8 @@
 //! `include_bytes!`es it (`rgb.rs`). Build time was chosen over a first-use `LazyLock` because
 //! the build script is always compiled with `opt-level = 3` (Cargo.toml `build-override`), so
 //! debug test runs do not pay a slow unoptimised fit on first use, and the cost is paid once
-//! per change to this file or the data (res 64 at 1 nm: ≈ 10 s on one core, ≈ 5 s wall on 3
-//! threads; the build script prints the time to `$OUT_DIR/rgb2spec_srgb.txt`). The table is not downloaded or copied from anywhere.
+//! per change to this file or the data (seconds; the build script prints the time to
+//! `$OUT_DIR/rgb2spec_srgb.txt`, and `benches/README.md` has a recorded one). The table is not downloaded or copied from anywhere.
 //!
 //! **The objective** (paper §3.2): the CIE 1976 L*a*b* distance (ΔE*ab, CIE 15:2004 §8.2.1)
 //! between the reflectance's colour under D65 and the target colour, both with D65 as the
@@ -24,7 +24,7 @@
 //! (spread with hat weights if the node spacing is coarser, which makes the sum the exact
 //! integral of the piecewise-linear interpolant of `r`). At 1 nm the fit's colour is exactly
 //! the 1 nm rectangle rule of `cie::integrate_xyz_1nm`, so no discretisation error is left
-//! (5 nm nodes were 5× faster but left up to ΔE 0.25 for saturated primaries). The 3
+//! (5 nm nodes were faster but left up to ΔE 0.25 for saturated primaries). The 3
 //! residuals against 3 unknowns are solved by Gauss–Newton (here the square Newton step
 //! `J Δc = −r`) with an analytic Jacobian and a backtracking line search; each table entry is warm-started from its neighbour along `z`, as the paper suggests (§4).
 

@@ -22,7 +22,7 @@
 //! luminance (`k_c` is 1 within 1e-3, because the matrix white and the tabulated D65
 //! chromaticity differ by ≈ 1e-5). Six equations, six unknowns: the residual after the
 //! solve is < 1e-9. Tabulated at 1 nm on [360, 830] nm, interpolated linearly (like the
-//! CMFs), computed once on first use (≈ 1 ms).
+//! CMFs), computed once on first use (a small solve; see `benches/README.md`).
 
 use std::sync::LazyLock;
 
