@@ -44,7 +44,7 @@ fn add_head_lamp(mut commands: Commands, camera: Res<ActiveCamera>) {
         color: [1.0, 0.85, 0.7],
         position: camera.0.position() + Vec3::Y * 0.5,
         direction: Vec3::NEG_Z,
-        range: None,
+        range_m: None,
     }));
 }
 

@@ -53,8 +53,6 @@ pub(crate) use name_table;
 
 #[cfg(test)]
 mod tests {
-    use super::name_table;
-
     #[derive(Clone, Copy, Debug, PartialEq)]
     enum Pick {
         One,

@@ -225,7 +225,7 @@ fn gltf_aspect_ratio_keeps_the_vertical_fov_and_notes_a_mismatch() {
     let mut s = scene(vec![ground_quad(5.0, 0)], vec![lambert([0.5; 3])]);
     s.cameras.push(CameraDesc {
         name: "cam".into(),
-        projection: Projection::Perspective { yfov, aspect: Some(2.0) },
+        projection: Projection::Perspective { yfov_rad: yfov, aspect: Some(2.0) },
         transform: Mat4::from_translation(Vec3::new(0.0, 1.0, 5.0)),
     });
     let settings = RenderSettings { width: 60, height: 40, spp: 1, ..Default::default() };
@@ -235,7 +235,7 @@ fn gltf_aspect_ratio_keeps_the_vertical_fov_and_notes_a_mismatch() {
     let notes = &r.world().resource::<BuildNotes>().0;
     assert!(notes.iter().any(|n| n.contains("aspect ratio 2.0000")), "notes: {notes:?}");
     let cam = &r.world().resource::<ActiveCamera>().0;
-    assert_eq!(cam.projection, CameraProjection::Perspective { yfov }, "yfov kept");
+    assert_eq!(cam.projection, CameraProjection::Perspective { yfov_rad: yfov }, "yfov kept");
     // Top-centre and right-centre rays: vertical half-angle yfov/2, horizontal
     // atan(1.5 · tan(yfov/2)) for the 60 × 40 image.
     let fwd = cam.forward();

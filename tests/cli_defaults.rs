@@ -200,7 +200,7 @@ fn add_lamp(mut commands: bevy_ecs::system::Commands) {
         color: [1.0; 3],
         position: glam::Vec3::new(0.0, 3.0, 2.0),
         direction: -glam::Vec3::Y,
-        range: None,
+        range_m: None,
     }));
 }
 

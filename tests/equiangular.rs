@@ -88,7 +88,7 @@ fn setup(media: &[MediumDesc], q: Vec3) -> Setup {
         color: [1.0, 1.0, 1.0],
         position: q,
         direction: -Vec3::Y,
-        range: None,
+        range_m: None,
     };
     let lights = LightSet::build(&[light], &geometry, &materials, None, None);
     let media = build_media(media, std::path::Path::new(".")).expect("media");

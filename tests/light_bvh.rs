@@ -62,18 +62,18 @@ fn point(intensity: f32, p: Vec3, color: [f32; 3]) -> Light {
         color,
         position: p,
         direction: -Vec3::Y,
-        range: None,
+        range_m: None,
     }
 }
 
 fn spot(intensity: f32, p: Vec3, dir: Vec3, inner: f32, outer: f32) -> Light {
     Light {
         name: "s".into(),
-        kind: LightKind::Spot { intensity, inner_cone: inner, outer_cone: outer },
+        kind: LightKind::Spot { intensity, inner_cone_rad: inner, outer_cone_rad: outer },
         color: [1.0; 3],
         position: p,
         direction: dir.normalize(),
-        range: None,
+        range_m: None,
     }
 }
 
@@ -125,7 +125,7 @@ fn many_lights(sampler: LightSampler) -> (LightSet, SceneGeometry, MaterialTable
         color: [1.0, 0.9, 0.7],
         position: Vec3::ZERO,
         direction: Vec3::new(0.3, -1.0, 0.2).normalize(),
-        range: None,
+        range_m: None,
     });
     let lights = LightSet::build_with_sampler(
         &punctual,
@@ -609,7 +609,7 @@ fn phase_lobe_selection_in_fog_is_unbiased() {
         color: [1.0, 0.95, 0.9],
         position: Vec3::ZERO,
         direction: Vec3::new(0.3, -0.5, -1.0).normalize(),
-        range: None,
+        range_m: None,
     });
     s.media.push(fog_box(0.3, 0.8));
     let render = |sampler: LightSampler, seed: u64| {

@@ -74,7 +74,7 @@ fn point(intensity: f32, p: Vec3) -> Light {
         color: [1.0; 3],
         position: p,
         direction: -Vec3::Y,
-        range: None,
+        range_m: None,
     }
 }
 
@@ -226,7 +226,7 @@ fn punctual_range_is_the_smooth_window() {
         color: [1.0; 3],
         position: glam::Vec3::ZERO,
         direction: -glam::Vec3::Y,
-        range,
+        range_m: range,
     };
     let m = MaterialTable::new(vec![], vec![], EmissiveUnits::Nits);
     let g = brume::accel::SceneGeometry::default();

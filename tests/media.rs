@@ -323,7 +323,7 @@ fn extreme_densities_stay_finite() {
                 color: [1.0; 3],
                 position: Vec3::ZERO,
                 direction: Vec3::new(0.3, -1.0, 0.2).normalize(),
-                range: None,
+                range_m: None,
             });
             // Grazing: a camera just above the slab's top face looking along it.
             let eye =

@@ -34,7 +34,7 @@ fn add_user_light(mut commands: Commands) {
         color: [1.0, 0.9, 0.8],
         position: Vec3::new(1.0, 3.0, 1.0),
         direction: -Vec3::Y,
-        range: None,
+        range_m: None,
     }));
 }
 

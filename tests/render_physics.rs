@@ -73,7 +73,7 @@ fn lambertian_plane_under_directional_light_matches_e_rho_over_pi() {
         color: [1.0; 3],
         position: Vec3::ZERO,
         direction: -to_light,
-        range: None,
+        range_m: None,
     });
     let camera = Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 0.3);
     let settings =
@@ -101,7 +101,7 @@ fn max_depth_one_shows_only_emitters() {
         color: [1.0; 3],
         position: Vec3::ZERO,
         direction: -Vec3::Y,
-        range: None,
+        range_m: None,
     });
     let camera = Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 0.3);
     let settings =

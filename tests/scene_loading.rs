@@ -316,7 +316,7 @@ fn good_scene_file_every_key() {
         s.lights[0].direction
     ); // f32 trig rounding
     assert!(
-        matches!(s.lights[3].kind, LightKind::Spot { intensity, outer_cone, .. } if intensity == 1000.0 && (outer_cone - 30f32.to_radians()).abs() < 1e-6),
+        matches!(s.lights[3].kind, LightKind::Spot { intensity, outer_cone_rad: outer_cone, .. } if intensity == 1000.0 && (outer_cone - 30f32.to_radians()).abs() < 1e-6),
         "spot"
     );
     // Asset transform: triangle scaled ×2, rotated 90° about Y, moved to (1, 0, −2).
@@ -450,11 +450,13 @@ fn cameras_perspective_and_ortho() {
     assert!(
         s.cameras
             .iter()
-            .any(|c| c.projection == Projection::Perspective { yfov: 0.7, aspect: Some(1.0) }),
+            .any(|c| c.projection == Projection::Perspective { yfov_rad: 0.7, aspect: Some(1.0) }),
         "perspective"
     );
     assert!(
-        s.cameras.iter().any(|c| c.projection == Projection::Orthographic { xmag: 1.0, ymag: 1.0 }),
+        s.cameras
+            .iter()
+            .any(|c| c.projection == Projection::Orthographic { xmag_m: 1.0, ymag_m: 1.0 }),
         "ortho"
     );
     for c in &s.cameras {

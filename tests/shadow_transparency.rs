@@ -55,7 +55,7 @@ fn floor_under(pane_material: Option<(Material, bool)>) -> f64 {
         color: [1.0; 3],
         position: Vec3::ZERO,
         direction: -Vec3::Y,
-        range: None,
+        range_m: None,
     });
     // Looking up at the floor's underside would see nothing: look down from below the
     // pane's plane, at a slant, so the pane is out of view and only its shadow shows.

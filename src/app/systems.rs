@@ -391,7 +391,7 @@ pub fn choose_camera(
         c.0.clone()
     } else if let Some(c) = cameras.iter().next() {
         let projection = match c.0.projection {
-            Projection::Perspective { yfov, aspect: Some(a) } => {
+            Projection::Perspective { yfov_rad: yfov, aspect: Some(a) } => {
                 if (a / aspect - 1.0).abs() > 1e-3 {
                     notes.0.push(format!(
                         "camera '{}': its aspect ratio {a:.4} differs from the image's {aspect:.4}: the vertical field of view {:.2}° is kept, the horizontal one follows the image",
@@ -399,12 +399,14 @@ pub fn choose_camera(
                         yfov.to_degrees()
                     ));
                 }
-                CameraProjection::Perspective { yfov }
+                CameraProjection::Perspective { yfov_rad: yfov }
             }
-            Projection::Perspective { yfov, aspect: None } => {
-                CameraProjection::Perspective { yfov }
+            Projection::Perspective { yfov_rad: yfov, aspect: None } => {
+                CameraProjection::Perspective { yfov_rad: yfov }
             }
-            Projection::Orthographic { ymag, .. } => CameraProjection::Orthographic { ymag },
+            Projection::Orthographic { ymag_m: ymag, .. } => {
+                CameraProjection::Orthographic { ymag_m: ymag }
+            }
         };
         Camera {
             transform: c.0.transform,
@@ -510,7 +512,7 @@ pub fn build_lights(
             color: [1.0; 3],
             position: Vec3::ZERO,
             direction: -to_sun,
-            range: None,
+            range_m: None,
         });
         notes.0.push(format!(
             "no light in the scene: added the default sun ({DEFAULT_SUN_LUX} lux from above-behind the camera)"

@@ -81,7 +81,7 @@ impl Aperture {
                 Ok(ThinLens::radius_from_f_number(n, f))
             }
             Aperture::FNumber { n, focal_length_m: None } => match *projection {
-                CameraProjection::Perspective { yfov } => {
+                CameraProjection::Perspective { yfov_rad: yfov } => {
                     Ok(ThinLens::radius_from_f_number(n, ThinLens::full_frame_focal_length_m(yfov)))
                 }
                 _ => Err(format!(
@@ -115,13 +115,13 @@ pub enum CameraProjection {
     /// Pinhole; vertical field of view in radians, in (0, π).
     Perspective {
         /// Vertical FOV, radians.
-        yfov: f32,
+        yfov_rad: f32,
     },
     /// Parallel projection; half height of the view in metres (> 0). The half width
     /// follows from the image aspect.
     Orthographic {
         /// Half height, m.
-        ymag: f32,
+        ymag_m: f32,
     },
     /// Full-sphere lat-long panorama in world axes (the `brume sky` convention; module docs).
     Equirectangular,
@@ -161,7 +161,7 @@ impl Camera {
                 (-f).extend(0.0),
                 eye.extend(1.0),
             ),
-            projection: CameraProjection::Perspective { yfov },
+            projection: CameraProjection::Perspective { yfov_rad: yfov },
             source: "look-at".into(),
             lens: None,
         }
@@ -247,7 +247,7 @@ impl Camera {
             None => (Vec3::ZERO, 0.0),
         };
         match self.projection {
-            CameraProjection::Perspective { yfov } => {
+            CameraProjection::Perspective { yfov_rad: yfov } => {
                 let t = (0.5 * yfov).tan();
                 // Pinhole direction scaled to z = −1: its focus-plane point is d·focus, so
                 // (p_f − p_lens)/focus = d − p_lens/focus (finite for focus = ∞).
@@ -256,7 +256,7 @@ impl Camera {
                 let o = self.transform.transform_point3(p_lens);
                 Ray::new(o, self.transform.transform_vector3(d.normalize()).normalize())
             }
-            CameraProjection::Orthographic { ymag } => {
+            CameraProjection::Orthographic { ymag_m: ymag } => {
                 let o_cam = Vec3::new(ndc.x * ymag * aspect, ndc.y * ymag, 0.0);
                 if lens.is_none() {
                     let o = self.transform.transform_point3(o_cam);

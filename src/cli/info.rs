@@ -100,7 +100,11 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
         let what = match li.kind {
             LightKind::Directional { illuminance } => format!("directional, {illuminance} lux"),
             LightKind::Point { intensity } => format!("point, {intensity} cd"),
-            LightKind::Spot { intensity, inner_cone, outer_cone } => format!(
+            LightKind::Spot {
+                intensity,
+                inner_cone_rad: inner_cone,
+                outer_cone_rad: outer_cone,
+            } => format!(
                 "spot, {intensity} cd, cone {:.1}°–{:.1}°",
                 inner_cone.to_degrees(),
                 outer_cone.to_degrees()

@@ -30,7 +30,7 @@ fn luminance_of(f: impl Fn(&SampledWavelengths) -> SampledSpectrum) -> f32 {
 
 /// A punctual light's range cut-off, m (∞ when it has none or an invalid one).
 fn range_of(l: &SceneLight) -> f32 {
-    l.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(f32::INFINITY)
+    l.range_m.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(f32::INFINITY)
 }
 
 impl LightSet {
@@ -101,7 +101,11 @@ impl LightSet {
                     power.push(luminance(i) * 4.0 * std::f32::consts::PI);
                     bounds.push(LightBounds::point(l.position, luminance(i)));
                 }
-                LightKind::Spot { intensity, inner_cone, outer_cone } => {
+                LightKind::Spot {
+                    intensity,
+                    inner_cone_rad: inner_cone,
+                    outer_cone_rad: outer_cone,
+                } => {
                     let i = color * intensity.max(0.0) * NITS_TO_RADIANCE;
                     let outer = outer_cone.clamp(1e-4, std::f32::consts::FRAC_PI_2);
                     let inner = inner_cone.clamp(0.0, outer);

@@ -151,8 +151,8 @@ pub fn build_medium(desc: &MediumDesc, base_dir: &Path) -> Result<Medium, String
                 return Err(format!("medium '{name}': scale height must be > 0 m"));
             }
             Density::Height(HeightFog {
-                base_height: *base_height_m,
-                scale_height: *scale_height_m,
+                base_height_m: *base_height_m,
+                scale_height_m: *scale_height_m,
             })
         }
         DensityDesc::GridFile(path) => {

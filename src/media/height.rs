@@ -43,9 +43,9 @@ pub const MAX_SCALE_HEIGHT_M: f32 = 1e9;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeightFog {
     /// Height h₀ at which the density is 1, in m.
-    pub base_height: f32,
+    pub base_height_m: f32,
     /// Scale height H (e-folding length), in m, in [1e-3, 1e9].
-    pub scale_height: f32,
+    pub scale_height_m: f32,
 }
 
 /// One piece of the capped density along a ray segment, in a local parameter `s ≥ 0`.
@@ -137,23 +137,23 @@ impl Piece {
 }
 
 impl HeightFog {
-    /// Fog with density 1 at `base_height` (m) and e-folding height `scale_height` (m).
-    pub fn new(base_height: f32, scale_height: f32) -> Self {
-        Self { base_height, scale_height }
+    /// Fog with density 1 at `base_height_m` (m) and e-folding height `scale_height_m` (m).
+    pub fn new(base_height_m: f32, scale_height_m: f32) -> Self {
+        Self { base_height_m, scale_height_m }
     }
 
     /// Sanitised `(h₀, H)` in f64.
     #[inline]
     fn params(&self) -> (f64, f64) {
-        let h0 = if self.base_height.is_nan() {
+        let h0 = if self.base_height_m.is_nan() {
             0.0
         } else {
-            self.base_height.clamp(-f32::MAX, f32::MAX)
+            self.base_height_m.clamp(-f32::MAX, f32::MAX)
         };
-        let h = if self.scale_height.is_nan() {
+        let h = if self.scale_height_m.is_nan() {
             MIN_SCALE_HEIGHT_M
         } else {
-            self.scale_height.clamp(MIN_SCALE_HEIGHT_M, MAX_SCALE_HEIGHT_M)
+            self.scale_height_m.clamp(MIN_SCALE_HEIGHT_M, MAX_SCALE_HEIGHT_M)
         };
         (h0 as f64, h as f64)
     }

@@ -290,7 +290,7 @@ impl SegmentSource<'_> {
                 }
                 let dy = d.y.abs();
                 let mut t1 = if dy > 0.0 {
-                    t0 + HEIGHT_PIECE_SCALE_HEIGHTS * fog.scale_height / dy
+                    t0 + HEIGHT_PIECE_SCALE_HEIGHTS * fog.scale_height_m / dy
                 } else {
                     f32::INFINITY
                 };
@@ -300,7 +300,7 @@ impl SegmentSource<'_> {
                 let t1 = t1.min(iv.t1);
                 // Upward tail: stop when what is left to infinity is negligible.
                 if d.y > 0.0 && iv.t1.is_infinite() {
-                    let rest = fog.density(*o + *d * t0) * fog.scale_height / d.y * *sigma_t_max;
+                    let rest = fog.density(*o + *d * t0) * fog.scale_height_m / d.y * *sigma_t_max;
                     if rest < HEIGHT_TAIL_OPTICAL_DEPTH {
                         *next = usize::MAX;
                         return None;

@@ -93,7 +93,7 @@ impl<'a> Loader<'a> {
                         });
                     }
                     let aspect = p.aspect_ratio().filter(|a| a.is_finite() && *a > 0.0);
-                    Projection::Perspective { yfov, aspect }
+                    Projection::Perspective { yfov_rad: yfov, aspect }
                 }
                 gltf::camera::Projection::Orthographic(o) => {
                     let (xmag, ymag) = (o.xmag(), o.ymag());
@@ -105,7 +105,7 @@ impl<'a> Loader<'a> {
                             ),
                         });
                     }
-                    Projection::Orthographic { xmag: xmag.abs(), ymag: ymag.abs() }
+                    Projection::Orthographic { xmag_m: xmag.abs(), ymag_m: ymag.abs() }
                 }
             };
             let (_, rot, trans) = world.to_scale_rotation_translation();
@@ -250,8 +250,8 @@ impl<'a> Loader<'a> {
                 }
                 LightKind::Spot {
                     intensity,
-                    inner_cone: inner_cone_angle,
-                    outer_cone: outer_cone_angle.min(half_pi),
+                    inner_cone_rad: inner_cone_angle,
+                    outer_cone_rad: outer_cone_angle.min(half_pi),
                 }
             }
         };
@@ -262,7 +262,7 @@ impl<'a> Loader<'a> {
             color,
             position: world.transform_point3(Vec3::ZERO),
             direction: world.transform_vector3(Vec3::NEG_Z).normalize_or(Vec3::NEG_Z),
-            range,
+            range_m: range,
         });
         Ok(())
     }

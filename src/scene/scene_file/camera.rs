@@ -23,14 +23,16 @@ pub struct CameraSection {
     /// unused but still required).
     pub projection: Option<String>,
     /// Thin-lens aperture radius, m, ≥ 0 (0 = pinhole; default pinhole). Not with `f_number`.
-    pub aperture_radius: Option<f32>,
+    #[serde(rename = "aperture_radius")]
+    pub aperture_radius_m: Option<f32>,
     /// Thin-lens aperture as an f-number N > 0 (radius = f / 2N). Not with `aperture_radius`.
     pub f_number: Option<f32>,
     /// Focal length for `f_number`, mm, > 0 (default: the full-frame equivalent of
     /// `yfov_deg`, f = 12 mm / tan(yfov/2)).
     pub focal_length_mm: Option<f32>,
     /// Distance to the plane in focus, m, > 0 (default: the distance to `look_at`).
-    pub focus_distance: Option<f32>,
+    #[serde(rename = "focus_distance")]
+    pub focus_distance_m: Option<f32>,
 }
 
 /// Lens and projection options of a `[camera]` section (already validated).
@@ -59,7 +61,7 @@ impl CameraSection {
     /// The section's lens and projection options.
     pub fn lens_options(&self) -> CameraLensOptions {
         use crate::camera::Aperture;
-        let aperture = match (self.aperture_radius, self.f_number) {
+        let aperture = match (self.aperture_radius_m, self.f_number) {
             (Some(r), _) => Some(Aperture::Radius(r)),
             (None, Some(n)) => Some(Aperture::FNumber {
                 n,
@@ -71,7 +73,7 @@ impl CameraSection {
         CameraLensOptions {
             equirect: self.projection.as_deref().and_then(parse_equirect).unwrap_or(false),
             aperture,
-            focus_distance_m: self.focus_distance.unwrap_or(dist),
+            focus_distance_m: self.focus_distance_m.unwrap_or(dist),
         }
     }
 }
@@ -94,7 +96,7 @@ impl CameraSection {
         let yfov = self.yfov_deg.unwrap_or(DEFAULT_YFOV_DEG).to_radians();
         CameraDesc {
             name: "scene camera".into(),
-            projection: Projection::Perspective { yfov, aspect: None },
+            projection: Projection::Perspective { yfov_rad: yfov, aspect: None },
             transform,
         }
     }
@@ -142,13 +144,13 @@ pub(super) fn validate_camera(c: &CameraSection) -> Result<(), K> {
             ));
         }
     }
-    if c.aperture_radius.is_some() && c.f_number.is_some() {
+    if c.aperture_radius_m.is_some() && c.f_number.is_some() {
         return Err(bad("camera.f_number", "give aperture_radius or f_number, not both".into()));
     }
     if c.focal_length_mm.is_some() && c.f_number.is_none() {
         return Err(bad("camera.focal_length_mm", "is only used with f_number".into()));
     }
-    if let Some(r) = c.aperture_radius {
+    if let Some(r) = c.aperture_radius_m {
         if !(r.is_finite() && r >= 0.0) {
             return Err(bad("camera.aperture_radius", format!("{r} m must be finite and ≥ 0")));
         }
@@ -163,7 +165,7 @@ pub(super) fn validate_camera(c: &CameraSection) -> Result<(), K> {
             return Err(bad("camera.focal_length_mm", format!("{f} must be finite and > 0")));
         }
     }
-    if let Some(d) = c.focus_distance {
+    if let Some(d) = c.focus_distance_m {
         if d.is_nan() || d <= 0.0 {
             return Err(bad("camera.focus_distance", format!("{d} m must be > 0")));
         }

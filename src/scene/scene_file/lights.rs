@@ -74,8 +74,8 @@ impl LightSection {
             LightType::Point => LightKind::Point { intensity },
             LightType::Spot => LightKind::Spot {
                 intensity,
-                inner_cone: self.inner_cone_deg.unwrap_or(0.0).to_radians(),
-                outer_cone: self.outer_cone_deg.unwrap_or(DEFAULT_OUTER_CONE_DEG).to_radians(),
+                inner_cone_rad: self.inner_cone_deg.unwrap_or(0.0).to_radians(),
+                outer_cone_rad: self.outer_cone_deg.unwrap_or(DEFAULT_OUTER_CONE_DEG).to_radians(),
             },
         };
         Light {
@@ -84,7 +84,7 @@ impl LightSection {
             color: self.color.unwrap_or([1.0; 3]),
             position: self.position.map(Vec3::from_array).unwrap_or(Vec3::ZERO),
             direction: self.travel_direction().unwrap_or(Vec3::NEG_Y),
-            range: None,
+            range_m: None,
         }
     }
 

@@ -8,16 +8,16 @@ pub enum Projection {
     /// Perspective; vertical field of view in radians, optional aspect (width/height).
     Perspective {
         /// Vertical FOV, radians, in (0, π).
-        yfov: f32,
+        yfov_rad: f32,
         /// Aspect ratio width/height if the file gives one.
         aspect: Option<f32>,
     },
     /// Orthographic; half-extents in metres.
     Orthographic {
         /// Half width, m.
-        xmag: f32,
+        xmag_m: f32,
         /// Half height, m.
-        ymag: f32,
+        ymag_m: f32,
     },
 }
 

@@ -124,12 +124,12 @@ impl Projection {
     /// 4 × 3 m`.
     pub fn describe(&self) -> String {
         match *self {
-            Projection::Perspective { yfov, aspect } => format!(
+            Projection::Perspective { yfov_rad: yfov, aspect } => format!(
                 "perspective, vertical field of view {}°, aspect {}",
                 round_sig(yfov.to_degrees(), 4),
                 aspect.map_or("from the image".to_string(), |a| round_sig(a, 3))
             ),
-            Projection::Orthographic { xmag, ymag } => {
+            Projection::Orthographic { xmag_m: xmag, ymag_m: ymag } => {
                 format!("orthographic, half-extents {xmag} × {ymag} m")
             }
         }
@@ -167,9 +167,9 @@ mod tests {
 
     #[test]
     fn projection_and_rounding() {
-        let p = Projection::Perspective { yfov: 38f32.to_radians(), aspect: Some(16.0 / 9.0) };
+        let p = Projection::Perspective { yfov_rad: 38f32.to_radians(), aspect: Some(16.0 / 9.0) };
         assert_eq!(p.describe(), "perspective, vertical field of view 38°, aspect 1.78");
-        let p = Projection::Perspective { yfov: 0.5, aspect: None };
+        let p = Projection::Perspective { yfov_rad: 0.5, aspect: None };
         assert!(p.describe().ends_with("aspect from the image"), "{}", p.describe());
         assert_eq!(round_sig(1.7777, 3), "1.78");
         assert_eq!(round_sig(40.0, 3), "40");

@@ -20,9 +20,9 @@ pub enum LightKind {
         /// Luminous intensity on the axis, cd.
         intensity: f32,
         /// Inner cone angle, radians.
-        inner_cone: f32,
+        inner_cone_rad: f32,
         /// Outer cone angle, radians.
-        outer_cone: f32,
+        outer_cone_rad: f32,
     },
 }
 
@@ -40,5 +40,5 @@ pub struct Light {
     /// Unit direction the light *travels* (node −Z in world space); unused for point lights.
     pub direction: Vec3,
     /// Range cut-off in metres, if any (glTF `range`).
-    pub range: Option<f32>,
+    pub range_m: Option<f32>,
 }
