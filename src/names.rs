@@ -25,7 +25,7 @@
 /// (The unit test below runs this example.)
 macro_rules! name_table {
     ($ty:ident { $($variant:ident => $name:literal $(| $alias:literal)*),+ $(,)? }
-     $(, fold = $fold:expr)?) => {
+     $(, fold = $fold:expr)? $(, deserialize = $what:literal)?) => {
         impl $ty {
             /// Every variant, in documentation order.
             pub const ALL: [$ty; [$(stringify!($variant)),+].len()] = [$($ty::$variant),+];
@@ -46,6 +46,19 @@ macro_rules! name_table {
                 }
             }
         }
+
+        $(impl<'de> serde::Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let s = <String as serde::Deserialize>::deserialize(d)?;
+                $ty::from_name(&s).ok_or_else(|| {
+                    let names = $ty::ALL.map($ty::name).join(", ");
+                    serde::de::Error::custom(format!(
+                        "unknown {} \"{s}\" (expected {names})",
+                        $what
+                    ))
+                })
+            }
+        })?
     };
 }
 
@@ -65,7 +78,7 @@ mod tests {
         Ball,
         Cube,
     }
-    name_table!(Shape { Ball => "ball" | "sphere", Cube => "cube" });
+    name_table!(Shape { Ball => "ball" | "sphere", Cube => "cube" }, deserialize = "shape");
 
     #[test]
     fn doc_example() {
@@ -73,6 +86,18 @@ mod tests {
         assert_eq!(Shape::from_name("sphere"), Some(Shape::Ball));
         assert_eq!(Shape::Cube.name(), "cube");
         assert_eq!(Shape::from_name("Cube"), None, "no fold: exact");
+    }
+
+    #[test]
+    fn deserialises_through_the_table() {
+        let ok: Result<Shape, _> = serde_json::from_str("\"sphere\"");
+        assert_eq!(ok.ok(), Some(Shape::Ball), "alias");
+        let bad = serde_json::from_str::<Shape>("\"cone\"").err().map(|e| e.to_string());
+        assert!(
+            bad.as_deref()
+                .is_some_and(|m| m.starts_with("unknown shape \"cone\" (expected ball, cube)")),
+            "message lists the names: {bad:?}"
+        );
     }
 
     #[test]

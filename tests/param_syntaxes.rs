@@ -155,3 +155,20 @@ fn toml_lists_every_unknown_key_of_the_shared_structs() {
         "every unknown key, in file order, with the user-facing suggestion"
     );
 }
+
+#[test]
+fn unknown_medium_kind_and_phase_read_the_one_name_table() {
+    // TOML reads the names through serde (its message carries the line and column first).
+    let (key, message) = toml_err("[[medium]]\nkind = \"fluffy\"\nsigma_s = 1\n");
+    assert_eq!(key, "kind", "TOML key");
+    let e = medium_extras_err(json!({"participating_medium": "fluffy", "sigma_s_per_m": 1}));
+    assert_eq!(e.key, "participating_medium", "extras key");
+    assert!(message.ends_with(&e.message), "same message: {message:?} vs {:?}", e.message);
+    let (key, message) = toml_err("[[medium]]\nsigma_s = 1\nphase = \"blobby\"\n");
+    assert_eq!(key, "phase", "TOML key");
+    let e = medium_extras_err(json!({"participating_medium": "homogeneous",
+        "sigma_s_per_m": 1, "phase": "blobby"}));
+    assert!(message.ends_with(&e.message), "same message: {message:?} vs {:?}", e.message);
+    let sf = parse_scene_str("[[medium]]\nsigma_s = 1\nphase = \"henyey-greenstein\"\n");
+    assert!(sf.is_ok(), "the alias still reads: {:?}", sf.err());
+}

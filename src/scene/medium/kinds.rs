@@ -6,8 +6,7 @@ use crate::scene::types::*;
 use serde::Deserialize;
 
 /// Medium kinds (`[[medium]] kind`, extras `participating_medium`, `--fog kind=`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MediumKind {
     /// Constant density inside the bounds.
     Homogeneous,
@@ -19,38 +18,42 @@ pub enum MediumKind {
     Noise,
 }
 
-// The lowercase names used in every syntax (serde's `rename_all` spells the same ones).
-name_table!(MediumKind {
-    Homogeneous => "homogeneous",
-    Height => "height",
-    Grid => "grid",
-    Noise => "noise",
-});
+// The lowercase names used in every syntax (a scene file's too: serde reads them here).
+name_table!(
+    MediumKind {
+        Homogeneous => "homogeneous",
+        Height => "height",
+        Grid => "grid",
+        Noise => "noise",
+    },
+    deserialize = "medium kind"
+);
 
 /// Phase-function names (`phase = ...` in every syntax).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PhaseKind {
     /// Isotropic.
     Isotropic,
     /// Rayleigh (1 + cos²θ).
     Rayleigh,
     /// Henyey–Greenstein with asymmetry `g` (default [`DEFAULT_HG_G`](super::DEFAULT_HG_G)).
-    #[serde(alias = "henyey-greenstein")]
     Hg,
     /// Approximate Mie from a droplet diameter (default
     /// [`DEFAULT_DROPLET_UM`](super::DEFAULT_DROPLET_UM)).
     Mie,
 }
 
-// The lowercase names used in every syntax (`henyey-greenstein` is accepted for `hg`,
-// as serde's alias accepts it).
-name_table!(PhaseKind {
-    Isotropic => "isotropic",
-    Rayleigh => "rayleigh",
-    Hg => "hg" | "henyey-greenstein",
-    Mie => "mie",
-});
+// The lowercase names used in every syntax, a scene file's too (`henyey-greenstein` is
+// accepted for `hg`).
+name_table!(
+    PhaseKind {
+        Isotropic => "isotropic",
+        Rayleigh => "rayleigh",
+        Hg => "hg" | "henyey-greenstein",
+        Mie => "mie",
+    },
+    deserialize = "phase"
+);
 
 /// A coefficient as written in TOML or JSON: a number, `[r, g, b]` (linear Rec.709, upsampled)
 /// or `[[nm, value], ...]` (tabulated); all in m⁻¹.
