@@ -1,5 +1,6 @@
 //! Materials, texture slots and their UV transforms, KHR_materials_volume, emission units.
 
+use crate::names::name_table;
 use glam::Vec2;
 
 /// glTF alpha mode.
@@ -217,24 +218,20 @@ impl EmissiveUnits {
             EmissiveUnits::Blender => Self::BLENDER_LUMENS_PER_WATT,
         }
     }
-
-    /// `nits` or `blender`.
-    pub fn name(self) -> &'static str {
-        match self {
-            EmissiveUnits::Nits => "nits",
-            EmissiveUnits::Blender => "blender",
-        }
-    }
 }
+
+// `nits` or `blender`, any case.
+name_table!(
+    EmissiveUnits { Nits => "nits", Blender => "blender" },
+    fold = |s: &str| s.to_ascii_lowercase()
+);
 
 impl std::str::FromStr for EmissiveUnits {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "nits" => Ok(EmissiveUnits::Nits),
-            "blender" => Ok(EmissiveUnits::Blender),
-            other => Err(format!("unknown emissive units '{other}' (nits, blender)")),
-        }
+        EmissiveUnits::from_name(s).ok_or_else(|| {
+            format!("unknown emissive units '{}' (nits, blender)", s.to_ascii_lowercase())
+        })
     }
 }
 
