@@ -88,6 +88,7 @@ pub mod lights;
 pub mod material;
 pub mod math;
 pub mod media;
+mod names;
 pub mod sampling;
 // TODO(#13 item 9): broken and private intra-doc links in src/scene/ (types/materials.rs,
 // scene_file/mod.rs, gltf/mod.rs, obj.rs, texture.rs), left while that module is being

@@ -71,7 +71,7 @@ pub fn default_sun(camera_to_world: Mat4) -> SceneLight {
         color: [1.0; 3],
         position: Vec3::ZERO,
         direction: -default_sun_direction(camera_to_world),
-        range: None,
+        range_m: None,
     }
 }
 
@@ -194,7 +194,7 @@ mod tests {
             color: [1.0; 3],
             position: Vec3::new(0.0, 3.0, 0.0),
             direction: -Vec3::Z,
-            range: None,
+            range_m: None,
         }
     }
 

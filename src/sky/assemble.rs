@@ -255,7 +255,7 @@ mod tests {
             color: [1.0; 3],
             position: Vec3::ZERO,
             direction,
-            range: None,
+            range_m: None,
         }
     }
 

@@ -104,7 +104,7 @@ pub fn choose_camera(
 /// from the image's.
 fn scene_camera(c: &CameraDesc, aspect: f32, notes: &mut BuildNotes) -> Camera {
     let projection = match c.projection {
-        Projection::Perspective { yfov, aspect: Some(a) } => {
+        Projection::Perspective { yfov_rad: yfov, aspect: Some(a) } => {
             if (a / aspect - 1.0).abs() > 1e-3 {
                 notes.0.push(format!(
                     "camera '{}': its aspect ratio {a:.4} differs from the image's {aspect:.4}: the vertical field of view {:.2}° is kept, the horizontal one follows the image",
@@ -112,10 +112,14 @@ fn scene_camera(c: &CameraDesc, aspect: f32, notes: &mut BuildNotes) -> Camera {
                     yfov.to_degrees()
                 ));
             }
-            CameraProjection::Perspective { yfov }
+            CameraProjection::Perspective { yfov_rad: yfov }
         }
-        Projection::Perspective { yfov, aspect: None } => CameraProjection::Perspective { yfov },
-        Projection::Orthographic { ymag, .. } => CameraProjection::Orthographic { ymag },
+        Projection::Perspective { yfov_rad: yfov, aspect: None } => {
+            CameraProjection::Perspective { yfov_rad: yfov }
+        }
+        Projection::Orthographic { ymag_m: ymag, .. } => {
+            CameraProjection::Orthographic { ymag_m: ymag }
+        }
     };
     Camera {
         transform: c.transform,

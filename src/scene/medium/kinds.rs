@@ -1,12 +1,12 @@
-//! Medium kinds, phase names, coefficient values, the medium error, and how each syntax
+//! Medium kinds, phase names, coefficient values, and how each syntax
 //! spells the medium keys.
 
+use crate::names::name_table;
 use crate::scene::types::*;
 use serde::Deserialize;
 
 /// Medium kinds (`[[medium]] kind`, extras `participating_medium`, `--fog kind=`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MediumKind {
     /// Constant density inside the bounds.
     Homogeneous,
@@ -18,66 +18,42 @@ pub enum MediumKind {
     Noise,
 }
 
-impl MediumKind {
-    /// Every kind, in documentation order.
-    pub const ALL: [MediumKind; 4] =
-        [MediumKind::Homogeneous, MediumKind::Height, MediumKind::Grid, MediumKind::Noise];
-
-    /// The lowercase name used in every syntax.
-    pub fn name(self) -> &'static str {
-        match self {
-            MediumKind::Homogeneous => "homogeneous",
-            MediumKind::Height => "height",
-            MediumKind::Grid => "grid",
-            MediumKind::Noise => "noise",
-        }
-    }
-
-    /// Parses a name (exact, lowercase); `None` when unknown.
-    pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == s)
-    }
-}
+// The lowercase names used in every syntax (a scene file's too: serde reads them here).
+name_table!(
+    MediumKind {
+        Homogeneous => "homogeneous",
+        Height => "height",
+        Grid => "grid",
+        Noise => "noise",
+    },
+    deserialize = "medium kind"
+);
 
 /// Phase-function names (`phase = ...` in every syntax).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PhaseKind {
     /// Isotropic.
     Isotropic,
     /// Rayleigh (1 + cos²θ).
     Rayleigh,
     /// Henyey–Greenstein with asymmetry `g` (default [`DEFAULT_HG_G`](super::DEFAULT_HG_G)).
-    #[serde(alias = "henyey-greenstein")]
     Hg,
     /// Approximate Mie from a droplet diameter (default
     /// [`DEFAULT_DROPLET_UM`](super::DEFAULT_DROPLET_UM)).
     Mie,
 }
 
-impl PhaseKind {
-    /// Every phase, in documentation order.
-    pub const ALL: [PhaseKind; 4] =
-        [PhaseKind::Isotropic, PhaseKind::Rayleigh, PhaseKind::Hg, PhaseKind::Mie];
-
-    /// The lowercase name used in every syntax.
-    pub fn name(self) -> &'static str {
-        match self {
-            PhaseKind::Isotropic => "isotropic",
-            PhaseKind::Rayleigh => "rayleigh",
-            PhaseKind::Hg => "hg",
-            PhaseKind::Mie => "mie",
-        }
-    }
-
-    /// Parses a name (`"henyey-greenstein"` is accepted for `hg`); `None` when unknown.
-    pub fn from_name(s: &str) -> Option<Self> {
-        if s == "henyey-greenstein" {
-            return Some(PhaseKind::Hg);
-        }
-        Self::ALL.into_iter().find(|k| k.name() == s)
-    }
-}
+// The lowercase names used in every syntax, a scene file's too (`henyey-greenstein` is
+// accepted for `hg`).
+name_table!(
+    PhaseKind {
+        Isotropic => "isotropic",
+        Rayleigh => "rayleigh",
+        Hg => "hg" | "henyey-greenstein",
+        Mie => "mie",
+    },
+    deserialize = "phase"
+);
 
 /// A coefficient as written in TOML or JSON: a number, `[r, g, b]` (linear Rec.709, upsampled)
 /// or `[[nm, value], ...]` (tabulated); all in m⁻¹.
@@ -105,22 +81,6 @@ impl From<SpectrumValue> for SpectrumDesc {
     }
 }
 
-/// A medium error: the key (as spelt in the syntax at hand, without prefix) and what is wrong.
-#[derive(Clone, Debug, PartialEq)]
-pub struct MediumError {
-    /// The offending key, e.g. `sigma_s` or `hg_g`.
-    pub key: String,
-    /// What is wrong, including the bad value.
-    pub message: String,
-}
-
-impl MediumError {
-    /// Builds an error for `key`.
-    pub fn new(key: &str, message: impl Into<String>) -> Self {
-        Self { key: key.to_string(), message: message.into() }
-    }
-}
-
 /// How one syntax spells each medium parameter (for error messages).
 #[derive(Clone, Copy, Debug)]
 pub struct KeyNames {
@@ -130,8 +90,10 @@ pub struct KeyNames {
     pub sigma_s: &'static str,
     /// σ_a key.
     pub sigma_a: &'static str,
-    /// Visibility key.
+    /// Visibility key (with a unit; a syntax that has only a metres key names that here).
     pub visibility: &'static str,
+    /// Visibility-in-metres key.
+    pub visibility_m: &'static str,
     /// Ångström exponent key.
     pub angstrom: &'static str,
     /// Albedo key.
@@ -164,6 +126,7 @@ pub const TOML_KEYS: KeyNames = KeyNames {
     sigma_s: "sigma_s",
     sigma_a: "sigma_a",
     visibility: "visibility",
+    visibility_m: "visibility_m",
     angstrom: "angstrom",
     albedo: "albedo",
     rayleigh: "rayleigh",
@@ -184,6 +147,7 @@ pub const EXTRAS_KEYS: KeyNames = KeyNames {
     sigma_s: "sigma_s_per_m",
     sigma_a: "sigma_a_per_m",
     visibility: "visibility_m",
+    visibility_m: "visibility_m",
     angstrom: "angstrom",
     albedo: "albedo",
     rayleigh: "rayleigh",
@@ -204,6 +168,7 @@ pub const FOG_KEYS: KeyNames = KeyNames {
     sigma_s: "sigma_s",
     sigma_a: "sigma_a",
     visibility: "visibility",
+    visibility_m: "visibility",
     angstrom: "angstrom",
     albedo: "albedo",
     rayleigh: "rayleigh",
