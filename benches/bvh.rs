@@ -11,10 +11,12 @@ use brume::accel::{Placement, SceneGeometry};
 use brume::geometry::Ray;
 use brume::scene::MeshData;
 use divan::{Bencher, counter::ItemsCount};
-use glam::{Mat4, Vec2, Vec3, Vec3A};
+use glam::{Mat4, Vec3, Vec3A};
 use obvhs::{
     BvhBuildParams, cwbvh::builder::build_cwbvh_from_tris, ray::RayHit, triangle::Triangle,
 };
+
+mod common;
 
 fn main() {
     divan::main();
@@ -30,26 +32,7 @@ fn terrain(n: u32) -> MeshData {
             positions.push(Vec3::new(x, y, z));
         }
     }
-    let mut indices = Vec::with_capacity((n * n * 6) as usize);
-    for j in 0..n {
-        for i in 0..n {
-            let a = j * (n + 1) + i;
-            let (b, c, d) = (a + 1, a + n + 2, a + n + 1);
-            indices.extend([a, c, b, a, d, c]);
-        }
-    }
-    let len = positions.len();
-    MeshData {
-        name: "terrain".into(),
-        positions,
-        normals: vec![Vec3::Y; len],
-        uvs: vec![Vec2::ZERO; len],
-        tangents: vec![],
-        uvs1: vec![],
-        colors: vec![],
-        indices,
-        material: 0,
-    }
+    common::grid_mesh("terrain", positions, n + 1, n + 1)
 }
 
 /// 707² quads ≈ 1.0 M triangles.
@@ -63,13 +46,7 @@ static SCENE: LazyLock<SceneGeometry> = LazyLock::new(|| {
 
 static RAYS: LazyLock<Vec<Ray>> = LazyLock::new(|| {
     // Incoherent rays: random origins above the terrain, random downward-ish directions.
-    let mut s = 0x1234_5678_9abc_def0u64;
-    let mut rnd = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rnd = common::xorshift(0x1234_5678_9abc_def0);
     (0..100_000)
         .map(|_| {
             let o = Vec3::new(rnd() * 100.0 - 50.0, 5.0 + rnd() * 10.0, rnd() * 100.0 - 50.0);
@@ -78,6 +55,18 @@ static RAYS: LazyLock<Vec<Ray>> = LazyLock::new(|| {
         })
         .collect()
 });
+
+/// The mesh's triangles as obvhs' own `Triangle`s, in index order.
+fn obvhs_triangles(m: &MeshData) -> Vec<Triangle> {
+    m.indices
+        .chunks_exact(3)
+        .map(|t| Triangle {
+            v0: m.positions[t[0] as usize].into(),
+            v1: m.positions[t[1] as usize].into(),
+            v2: m.positions[t[2] as usize].into(),
+        })
+        .collect()
+}
 
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn build_1m_triangles_brume(b: Bencher) {
@@ -89,16 +78,7 @@ fn build_1m_triangles_brume(b: Bencher) {
 
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn build_1m_triangles_bare_obvhs(b: Bencher) {
-    let m = &*MESH;
-    let tris: Vec<Triangle> = m
-        .indices
-        .chunks_exact(3)
-        .map(|t| Triangle {
-            v0: m.positions[t[0] as usize].into(),
-            v1: m.positions[t[1] as usize].into(),
-            v2: m.positions[t[2] as usize].into(),
-        })
-        .collect();
+    let tris = obvhs_triangles(&MESH);
     b.counter(ItemsCount::new(tris.len())).bench(|| {
         build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default())
     });
@@ -119,16 +99,7 @@ fn closest_hit_brume(b: Bencher) {
 
 #[divan::bench(sample_count = 10)]
 fn closest_hit_bare_obvhs(b: Bencher) {
-    let m = &*MESH;
-    let tris: Vec<Triangle> = m
-        .indices
-        .chunks_exact(3)
-        .map(|t| Triangle {
-            v0: m.positions[t[0] as usize].into(),
-            v1: m.positions[t[1] as usize].into(),
-            v2: m.positions[t[2] as usize].into(),
-        })
-        .collect();
+    let tris = obvhs_triangles(&MESH);
     let bvh =
         build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
     let rays: Vec<obvhs::ray::Ray> =

@@ -15,6 +15,8 @@ use brume::scene::{HeightMap, MeshData, ShapeInstance, ShapeKind};
 use divan::{Bencher, counter::ItemsCount};
 use glam::{Mat4, Vec2, Vec3};
 
+mod common;
+
 fn main() {
     let (hf, mesh) = (&*HF, &*MESH);
     println!(
@@ -80,26 +82,7 @@ fn terrain_mesh() -> MeshData {
             ));
         }
     }
-    let mut indices = Vec::with_capacity(((nx - 1) * (nz - 1) * 6) as usize);
-    for j in 0..nz - 1 {
-        for i in 0..nx - 1 {
-            let a = j * nx + i;
-            let (b, c, d) = (a + 1, a + nx + 1, a + nx);
-            indices.extend([a, c, b, a, d, c]);
-        }
-    }
-    let len = positions.len();
-    MeshData {
-        name: "terrain".into(),
-        positions,
-        normals: vec![Vec3::Y; len],
-        uvs: vec![Vec2::ZERO; len],
-        tangents: vec![],
-        uvs1: vec![],
-        colors: vec![],
-        indices,
-        material: 0,
-    }
+    common::grid_mesh("terrain", positions, nx, nz)
 }
 
 static MESH_DATA: LazyLock<Arc<MeshData>> = LazyLock::new(|| Arc::new(terrain_mesh()));
@@ -111,13 +94,7 @@ static MESH: LazyLock<SceneGeometry> = LazyLock::new(|| {
 
 /// Incoherent rays from 2 km above random points, towards random points of the tile.
 static RAYS: LazyLock<Vec<Ray>> = LazyLock::new(|| {
-    let mut s = 0x1234_5678_9abc_def0u64;
-    let mut rnd = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rnd = common::xorshift(0x1234_5678_9abc_def0);
     (0..20_000)
         .map(|_| {
             let o = Vec3::new((rnd() - 0.5) * SIZE.x, 2_000.0, (rnd() - 0.5) * SIZE.y);

@@ -12,6 +12,7 @@ use std::sync::{Arc, LazyLock};
 use brume::accel::{Instancing, Placement, SceneGeometry};
 use brume::geometry::Ray;
 use brume::scene::MeshData;
+use brume::testing::xorshift;
 use divan::{Bencher, counter::ItemsCount};
 use glam::{Mat4, Quat, Vec2, Vec3};
 
@@ -104,13 +105,7 @@ static BOX_FLAT: LazyLock<SceneGeometry> =
 /// Incoherent rays from 30 m above random points of the forest towards random points on the
 /// ground (most hit a tree; the rest graze between them).
 static RAYS: LazyLock<Vec<Ray>> = LazyLock::new(|| {
-    let mut s = 0x1234_5678_9abc_def0u64;
-    let mut rnd = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rnd = xorshift(0x1234_5678_9abc_def0);
     let extent = 32.0 * SPACING;
     (0..20_000)
         .map(|_| {

@@ -12,7 +12,8 @@
 use std::sync::LazyLock;
 
 use brume::sky::{Atmosphere, PhysicalSky, SkyModel, SkyModelKind, SkyParams, SkyTable};
-use brume::spectral::SampledWavelengths;
+use brume::spectral::{SampledSpectrum, SampledWavelengths};
+use brume::testing::xorshift;
 use divan::{Bencher, black_box, counter::ItemsCount};
 use glam::{Vec2, Vec3};
 
@@ -39,13 +40,7 @@ fn model(kind: &str) -> SkyModel {
 
 /// 4096 directions over the upper hemisphere and their wavelength sets.
 static QUERIES: LazyLock<Vec<(Vec3, SampledWavelengths)>> = LazyLock::new(|| {
-    let mut s = 0x2545_f491u64;
-    let mut rnd = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rnd = xorshift(0x2545_f491);
     (0..4096)
         .map(|_| {
             let (z, phi) = (rnd(), rnd() * std::f32::consts::TAU);
@@ -55,30 +50,32 @@ static QUERIES: LazyLock<Vec<(Vec3, SampledWavelengths)>> = LazyLock::new(|| {
         .collect()
 });
 
-#[divan::bench(args = ["hosek-wilkie", "preetham"])]
-fn analytic_radiance(b: Bencher, kind: &str) {
-    let m = model(kind);
+/// Times `radiance` over [`QUERIES`], summing the average of each spectrum so that no
+/// lookup is optimised away.
+fn bench_radiance(
+    b: Bencher,
+    radiance: impl Fn(Vec3, &SampledWavelengths) -> SampledSpectrum + Sync,
+) {
     let q = &*QUERIES;
     b.counter(ItemsCount::new(q.len())).bench(|| {
         let mut acc = 0.0f32;
         for (w, l) in q {
-            acc += m.radiance(*w, l).average();
+            acc += radiance(*w, l).average();
         }
         acc
     });
 }
 
+#[divan::bench(args = ["hosek-wilkie", "preetham"])]
+fn analytic_radiance(b: Bencher, kind: &str) {
+    let m = model(kind);
+    bench_radiance(b, |w, l| m.radiance(w, l));
+}
+
 #[divan::bench(args = ["hosek-wilkie", "preetham", "physical"])]
 fn table_radiance(b: Bencher, kind: &str) {
     let t = SkyTable::new(&model(kind), SkyTable::DEFAULT_WIDTH, SkyTable::DEFAULT_HEIGHT);
-    let q = &*QUERIES;
-    b.counter(ItemsCount::new(q.len())).bench(|| {
-        let mut acc = 0.0f32;
-        for (w, l) in q {
-            acc += t.radiance(*w, l).average();
-        }
-        acc
-    });
+    bench_radiance(b, |w, l| t.radiance(w, l));
 }
 
 #[divan::bench(args = [(128, 64), (256, 128), (512, 256)], sample_count = 10)]
@@ -118,14 +115,7 @@ fn envmap(width: u32) -> SkyTable {
 #[divan::bench]
 fn envmap_radiance(b: Bencher) {
     let t = envmap(1024);
-    let q = &*QUERIES;
-    b.counter(ItemsCount::new(q.len())).bench(|| {
-        let mut acc = 0.0f32;
-        for (w, l) in q {
-            acc += t.radiance(*w, l).average();
-        }
-        acc
-    });
+    bench_radiance(b, |w, l| t.radiance(w, l));
 }
 
 /// Building the table (gamut mapping, luminance, sampling CDFs) of a 2048 × 1024 map.

@@ -6,6 +6,7 @@ mod common;
 use brume::accel::SceneGeometry;
 use brume::geometry::{HeightField, Ray, ShearedRay, spawn_ray};
 use brume::scene::{HeightMap, ShapeInstance, ShapeKind};
+use brume::testing::xorshift;
 use glam::{Mat4, Vec2, Vec3};
 use std::sync::Arc;
 
@@ -60,13 +61,7 @@ fn heightfield_is_watertight_and_matches_brute_force() {
             targets.push(Vec2::new(x + 0.5 * step, z + 0.5 * step));
         }
     }
-    let mut state = 0x1234_5678_9abc_def1u64;
-    let mut rnd = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rnd = xorshift(0x1234_5678_9abc_def1);
     for _ in 0..4000 {
         targets.push(Vec2::new(rnd() - 0.5, rnd() - 0.5) * s);
     }
@@ -107,13 +102,7 @@ fn heightfield_is_watertight_and_matches_brute_force() {
 /// sizes from 1e-3 m to 1e6 m (other triangles may be hit: terrain is not convex).
 #[test]
 fn heightfield_spawned_rays_do_not_rehit_their_triangle() {
-    let mut state = 0xdead_beef_u64;
-    let mut rnd = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rnd = xorshift(0xdead_beef);
     for exp in -3..=6 {
         let s = 10f32.powi(exp);
         let hf = Arc::new(bumpy(17, s));
@@ -212,13 +201,7 @@ fn srtm_tile_and_png_load() {
 #[test]
 fn rotated_heightfield_matches_brute_force_and_does_not_rehit() {
     use brume::geometry::{RigidFrame, Shape};
-    let mut state = 0x5eed_u64;
-    let mut rnd = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rnd = xorshift(0x5eed);
     for exp in [-3, 0, 3, 6] {
         let s = 10f32.powi(exp);
         let rot =

@@ -191,13 +191,8 @@ fn spawned_rays_do_not_reintersect_instances_across_magnitudes() {
         let mesh = Arc::new(MeshData {
             name: "tri".into(),
             positions: vec![rng.vec(), rng.vec(), rng.vec()],
-            normals: vec![],
-            uvs: vec![],
-            tangents: vec![],
-            uvs1: vec![],
-            colors: vec![],
             indices: vec![0, 1, 2],
-            material: 0,
+            ..MeshData::default()
         });
         let placements: Vec<Placement> = (0..2)
             .map(|k| Placement {

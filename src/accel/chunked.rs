@@ -291,16 +291,7 @@ mod tests {
     use crate::accel::{Instancing, Placement, SceneGeometry};
     use crate::geometry::Ray;
     use crate::scene::{MeshData, ShapeInstance, ShapeKind};
-
-    fn rng(seed: u64) -> impl FnMut() -> f32 {
-        let mut s = seed;
-        move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        }
-    }
+    use crate::testing::xorshift as rng;
 
     #[test]
     fn cuts_are_bounded_ordered_and_cover_everything() {

@@ -364,23 +364,9 @@ fn prepare_ray(ray: &Ray) -> (ShearedRay, BvhRay) {
 mod tests {
     use super::*;
 
+    /// A square of side `2 * size` in the XZ plane, normal +Y, material 0.
     fn quad(size: f32) -> Arc<MeshData> {
-        Arc::new(MeshData {
-            name: "quad".into(),
-            positions: vec![
-                Vec3::new(-size, 0.0, -size),
-                Vec3::new(size, 0.0, -size),
-                Vec3::new(size, 0.0, size),
-                Vec3::new(-size, 0.0, size),
-            ],
-            normals: vec![Vec3::Y; 4],
-            uvs: vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y],
-            tangents: vec![],
-            uvs1: vec![],
-            colors: vec![],
-            indices: vec![0, 2, 1, 0, 3, 2],
-            material: 0,
-        })
+        Arc::new(crate::testing::scenes::ground_quad(size, 0))
     }
 
     #[test]
@@ -436,13 +422,7 @@ mod tests {
         use crate::geometry::spawn_ray;
         // pbrt-style reintersection test: leave a surface in random directions and make
         // sure the same triangle is never hit again, from 1e-3 to 1e6 m.
-        let mut state = 0x9E3779B97F4A7C15u64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rnd = crate::testing::xorshift(0x9E3779B97F4A7C15);
         for exp in -3..=6 {
             let s = 10f32.powi(exp);
             let mesh = Arc::new(MeshData {
@@ -452,13 +432,8 @@ mod tests {
                     Vec3::new(rnd(), rnd(), rnd()) * s,
                     Vec3::new(rnd(), rnd(), rnd()) * s,
                 ],
-                normals: vec![],
-                uvs: vec![],
-                tangents: vec![],
-                uvs1: vec![],
-                colors: vec![],
                 indices: vec![0, 1, 2],
-                material: 0,
+                ..MeshData::default()
             });
             let g = SceneGeometry::build(&[Placement { mesh, transform: Mat4::IDENTITY }]);
             if g.is_empty() {

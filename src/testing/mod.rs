@@ -12,12 +12,15 @@
 //! - [`render`]: one render helper (settings, camera override, background → image, stats)
 //!   and a hash of the pixels for bit-identity tests;
 //! - [`loading`]: fixture paths, the `../shared` lookup and load expectations;
-//! - [`Pcg32`]: the only random number generator tests use (seeded, reproducible).
+//! - [`Pcg32`]: the random number generator new tests use (seeded, reproducible);
+//! - [`xorshift()`]: the older xorshift64 stream the geometry tests and benches share.
 
 pub mod chi2;
 pub mod loading;
 pub mod moments;
 pub mod render;
 pub mod scenes;
+mod xorshift;
 
 pub use crate::sampling::Pcg32;
+pub use xorshift::xorshift;
