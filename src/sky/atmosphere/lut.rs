@@ -186,6 +186,28 @@ impl MultipleScatteringLut {
     }
 }
 
+/// The ray march the multiple-scattering table and the sky radiance share: `n` (≥ 1)
+/// steps along `p + t w` over `[0, t_end]` (m) with edges `t_k = t_end (k/n)²`, dense near
+/// `p` where the air is densest, as `(dt, y)`: the step's length and its sample point at
+/// `t_end ((k + ½)/n)²` (Hillaire 2020 §5.3 marches the same way).
+#[inline]
+pub(crate) fn quadratic_steps(
+    p: DVec3,
+    w: DVec3,
+    t_end: f64,
+    n: usize,
+) -> impl Iterator<Item = (f64, DVec3)> {
+    let mut prev = 0.0;
+    (0..n).map(move |k| {
+        let x1 = (k + 1) as f64 / n as f64;
+        let xm = (k as f64 + 0.5) / n as f64;
+        let t1 = t_end * x1 * x1;
+        let dt = t1 - prev;
+        prev = t1;
+        (dt, p + w * (t_end * xm * xm))
+    })
+}
+
 /// `∫ T·S dt` over one step of length `dt` with constant source and extinction `st`:
 /// `(1 − e^{−σ_t dt})/σ_t` (Hillaire 2020 §5.3's energy-conserving step), and `e^{−σ_t dt}`.
 #[inline]
@@ -219,14 +241,7 @@ fn psi_ms(
             let ground = atm.distance_to_ground(p, w);
             let t_end = ground.unwrap_or_else(|| atm.distance_to_top(p, w));
             let mut tv = [1.0f64; ATMOSPHERE_BANDS];
-            let mut prev = 0.0;
-            for k in 0..MS_STEPS {
-                let x1 = (k + 1) as f64 / MS_STEPS as f64;
-                let xm = (k as f64 + 0.5) / MS_STEPS as f64;
-                let t1 = t_end * x1 * x1;
-                let dt = t1 - prev;
-                prev = t1;
-                let y = p + w * (t_end * xm * xm);
+            for (dt, y) in quadratic_steps(p, w, t_end, MS_STEPS) {
                 let r = y.length();
                 let dens = atm.densities(r - atm.bottom_radius_m);
                 let sun_cols = tlut.columns(r, y.dot(s) / r);

@@ -26,7 +26,7 @@ use glam::{DVec3, Vec3};
 
 use super::bands::band_position;
 pub use super::bands::{ATMOSPHERE_BAND_NM, ATMOSPHERE_BANDS};
-use super::lut::{MultipleScatteringLut, TransmittanceLut, step_integral};
+use super::lut::{MultipleScatteringLut, TransmittanceLut, quadratic_steps, step_integral};
 use super::spectra::{FIRST_NM, NODES, STEP_NM, solar_irradiance};
 use super::{Atmosphere, Coefficients};
 use crate::media::{draine, rayleigh};
@@ -148,16 +148,7 @@ impl PhysicalSky {
         let cos = w.dot(self.sun) as f32;
         let (pr, pm) = (rayleigh(cos) as f64, draine(cos, atm.mie_g, 1.0) as f64);
         let mut tv = [1.0f64; N];
-        let mut prev = 0.0;
-        let n = steps.max(1);
-
-        for k in 0..n {
-            let x1 = (k + 1) as f64 / n as f64;
-            let xm = (k as f64 + 0.5) / n as f64;
-            let t1 = t_end * x1 * x1;
-            let dt = t1 - prev;
-            prev = t1;
-            let y = p + w * (t_end * xm * xm);
+        for (dt, y) in quadratic_steps(p, w, t_end, steps.max(1)) {
             let r = y.length();
             let h = r - atm.bottom_radius_m;
             let dens = atm.densities(h);
