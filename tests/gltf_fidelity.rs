@@ -44,6 +44,14 @@ fn point(material: u32, uv: Vec2, uv1: Vec2, color: Vec4) -> SurfaceGeometry {
     }
 }
 
+/// The material named `name` and its base-colour texture's (wrap s, wrap t, filter).
+fn textured(s: &LoadedScene, name: &str) -> (u32, (Wrap, Wrap, Filter)) {
+    let m = material_index(s, name);
+    let texture = s.materials[m as usize].base_color_texture.expect("a base-colour texture");
+    let tex = &s.textures[texture.texture as usize];
+    (m, (tex.wrap_s, tex.wrap_t, tex.filter))
+}
+
 fn table(s: &LoadedScene) -> MaterialTable {
     MaterialTable::new(s.materials.clone(), s.textures.clone(), EmissiveUnits::Nits)
 }
@@ -112,13 +120,8 @@ fn uv_set_one_is_used_when_texcoord_is_one() {
 fn sampler_wrap_modes_and_filters_per_texel() {
     let s = fidelity();
     let t = table(&s);
-    let mirror = material_index(&s, "mirror");
-    let tex =
-        &s.textures[s.materials[mirror as usize].base_color_texture.unwrap().texture as usize];
-    assert_eq!(
-        (tex.wrap_s, tex.wrap_t, tex.filter),
-        (Wrap::MirroredRepeat, Wrap::Repeat, Filter::Nearest)
-    );
+    let (mirror, sampler) = textured(&s, "mirror");
+    assert_eq!(sampler, (Wrap::MirroredRepeat, Wrap::Repeat, Filter::Nearest));
     // u = 1.1 → texel coordinate 4.4 → mirrored back onto column 3; v = 1.1 → repeat → row 0.
     let got = t.base_color_at(&point(mirror, Vec2::new(1.1, 1.1), Vec2::ZERO, Vec4::ONE));
     assert_close(got, texel(3, 0), EXACT, "mirror u / repeat v");
@@ -126,13 +129,8 @@ fn sampler_wrap_modes_and_filters_per_texel() {
     let got = t.base_color_at(&point(mirror, Vec2::new(-0.1, -0.1), Vec2::ZERO, Vec4::ONE));
     assert_close(got, texel(0, 3), EXACT, "mirror u / repeat v below 0");
 
-    let linear = material_index(&s, "linear");
-    let tex =
-        &s.textures[s.materials[linear as usize].base_color_texture.unwrap().texture as usize];
-    assert_eq!(
-        (tex.wrap_s, tex.wrap_t, tex.filter),
-        (Wrap::ClampToEdge, Wrap::ClampToEdge, Filter::Linear)
-    );
+    let (linear, sampler) = textured(&s, "linear");
+    assert_eq!(sampler, (Wrap::ClampToEdge, Wrap::ClampToEdge, Filter::Linear));
     // Half-way between the centres of texels (0, 0) and (1, 0): their linear mean.
     let got = t.base_color_at(&point(linear, Vec2::new(0.25, 0.125), Vec2::ZERO, Vec4::ONE));
     // Linear interpolation of two texels: a few f32 roundings.

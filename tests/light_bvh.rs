@@ -119,14 +119,7 @@ fn many_lights(sampler: LightSampler) -> (LightSet, SceneGeometry, MaterialTable
     punctual.push(spot(80.0, Vec3::new(0.0, 4.0, 0.0), -Vec3::Y, 0.2, 0.4));
     punctual.push(spot(30.0, Vec3::new(4.0, 2.0, 0.0), Vec3::new(-1.0, -1.0, 0.0), 0.1, 0.3));
     punctual.push(spot(30.0, Vec3::new(-4.0, 2.0, 0.0), Vec3::new(0.0, 1.0, 0.0), 0.3, 0.35));
-    punctual.push(Light {
-        name: "sun".into(),
-        kind: LightKind::Directional { illuminance: 2.0 },
-        color: [1.0, 0.9, 0.7],
-        position: Vec3::ZERO,
-        direction: Vec3::new(0.3, -1.0, 0.2).normalize(),
-        range: None,
-    });
+    punctual.push(sun(2.0, [1.0, 0.9, 0.7], Vec3::new(0.3, -1.0, 0.2).normalize()));
     let lights = LightSet::build_with_sampler(
         &punctual,
         &geometry,
@@ -603,14 +596,7 @@ fn lamp_guiding_in_fog_is_unbiased_and_less_noisy() {
 fn phase_lobe_selection_in_fog_is_unbiased() {
     let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
     s.lights.push(point(20.0, Vec3::new(-1.5, 1.5, 0.0), [1.0, 0.9, 0.7]));
-    s.lights.push(Light {
-        name: "sun".into(),
-        kind: LightKind::Directional { illuminance: 3.0 },
-        color: [1.0, 0.95, 0.9],
-        position: Vec3::ZERO,
-        direction: Vec3::new(0.3, -0.5, -1.0).normalize(),
-        range: None,
-    });
+    s.lights.push(sun(3.0, [1.0, 0.95, 0.9], Vec3::new(0.3, -0.5, -1.0).normalize()));
     s.media.push(fog_box(0.3, 0.8));
     let render = |sampler: LightSampler, seed: u64| {
         let settings = RenderSettings {
@@ -641,14 +627,7 @@ fn phase_lobe_selection_in_fog_is_unbiased() {
 #[test]
 fn sun_guiding_in_fog_is_unbiased() {
     let mut s = scene(vec![ground_quad(6.0, 0)], vec![lambert([0.4, 0.4, 0.4])]);
-    s.lights.push(Light {
-        name: "sun".into(),
-        kind: LightKind::Directional { illuminance: 3.0 },
-        color: [1.0, 0.95, 0.9],
-        position: Vec3::ZERO,
-        direction: Vec3::new(0.3, -0.5, -1.0).normalize(),
-        range: None,
-    });
+    s.lights.push(sun(3.0, [1.0, 0.95, 0.9], Vec3::new(0.3, -0.5, -1.0).normalize()));
     s.media.push(fog_box(0.3, 0.7));
     let render = |guiding: bool, seed: u64| {
         let settings = RenderSettings {

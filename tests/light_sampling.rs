@@ -9,9 +9,10 @@ use std::sync::Arc;
 use brume::accel::{Placement, SceneGeometry};
 use brume::lights::{LightContext, LightSampler, LightSet};
 use brume::material::{EmissiveUnits, MaterialTable, NITS_TO_RADIANCE};
-use brume::scene::{Light, LightKind, Material, MeshData};
+use brume::scene::{Light, LightKind, MeshData};
 use brume::spectral::{LAMBDA_MAX, LAMBDA_MIN, SampledWavelengths, visible_wavelength_pdf};
 use common::chi2::*;
+use common::scenes::black_emitter;
 use glam::{Mat4, Vec2, Vec3};
 
 // The hero wavelength's χ² is `spectral::wavelengths`' unit test `visible_sampling_chi_square`.
@@ -39,17 +40,6 @@ fn every_rotated_wavelength_follows_the_visible_pdf() {
             (reported - expected).abs() <= 1e-5 * expected,
             "wavelength {k}: reported pdf {reported} vs pdf(λ) {expected}"
         );
-    }
-}
-
-fn emissive(nits: f32) -> Material {
-    Material {
-        name: "emitter".into(),
-        emissive: [nits; 3],
-        base_color: [0.0, 0.0, 0.0, 1.0],
-        metallic: 0.0,
-        specular_factor: 0.0,
-        ..Material::default()
     }
 }
 
@@ -91,8 +81,11 @@ fn light_selection_is_proportional_to_power_chi2() {
             transform: Mat4::from_translation(Vec3::Y * 3.0),
         },
     ]);
-    let materials =
-        MaterialTable::new(vec![emissive(100.0), emissive(300.0)], vec![], EmissiveUnits::Nits);
+    let materials = MaterialTable::new(
+        vec![black_emitter(100.0), black_emitter(300.0)],
+        vec![],
+        EmissiveUnits::Nits,
+    );
     let lights = LightSet::build_with_sampler(
         &[point(10.0, Vec3::Y), point(40.0, Vec3::X), point(5.0, Vec3::Z)],
         &geometry,
@@ -141,7 +134,7 @@ fn emissive_triangle_sample_pdf_matches_mis_pdf_and_is_uniform_in_area() {
         mesh: triangle([v[0], v[1], v[2]], 0),
         transform: Mat4::IDENTITY,
     }]);
-    let materials = MaterialTable::new(vec![emissive(50.0)], vec![], EmissiveUnits::Nits);
+    let materials = MaterialTable::new(vec![black_emitter(50.0)], vec![], EmissiveUnits::Nits);
     let lights = LightSet::build(&[], &geometry, &materials, None, None);
     let lambda = SampledWavelengths::sample_visible(0.5);
     let p_ref = Vec3::new(0.1, 0.0, 0.2);

@@ -200,15 +200,7 @@ fn emitter_quad(nits: f32) -> (brume::scene::MeshData, Material) {
     }
     q.normals = vec![Vec3::Z; 4];
     q.indices = vec![0, 1, 2, 0, 2, 3];
-    let m = Material {
-        name: "emitter".into(),
-        emissive: [nits; 3],
-        base_color: [0.0, 0.0, 0.0, 1.0],
-        metallic: 0.0,
-        specular_factor: 0.0,
-        ..Material::default()
-    };
-    (q, m)
+    (q, black_emitter(nits))
 }
 
 /// Absorption only: radiance through a slab is L_e · exp(−σ_a d).

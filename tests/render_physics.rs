@@ -6,7 +6,6 @@ mod common;
 use brume::app::{DevelopedImage, RenderSettings};
 use brume::camera::Camera;
 use brume::material::NITS_TO_RADIANCE;
-use brume::scene::{Light, LightKind};
 use brume::testing::render::TestRender;
 use common::scenes::*;
 use glam::Vec3;
@@ -67,14 +66,7 @@ fn lambertian_plane_under_directional_light_matches_e_rho_over_pi() {
     let elevation = 40f32.to_radians();
     let mut scene = scene(vec![ground_quad(50.0, 0)], vec![lambert([rho; 3])]);
     let to_light = Vec3::new(elevation.cos(), elevation.sin(), 0.0);
-    scene.lights.push(Light {
-        name: "sun".into(),
-        kind: LightKind::Directional { illuminance: e_lux },
-        color: [1.0; 3],
-        position: Vec3::ZERO,
-        direction: -to_light,
-        range: None,
-    });
+    scene.lights.push(sun(e_lux, [1.0; 3], -to_light));
     let camera = Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 0.3);
     let settings =
         RenderSettings { width: 16, height: 16, spp: 32, max_depth: 2, ..Default::default() };
@@ -95,14 +87,7 @@ fn lambertian_plane_under_directional_light_matches_e_rho_over_pi() {
 #[test]
 fn max_depth_one_shows_only_emitters() {
     let mut scene = scene(vec![ground_quad(50.0, 0)], vec![lambert([0.8; 3])]);
-    scene.lights.push(Light {
-        name: "sun".into(),
-        kind: LightKind::Directional { illuminance: 1e5 },
-        color: [1.0; 3],
-        position: Vec3::ZERO,
-        direction: -Vec3::Y,
-        range: None,
-    });
+    scene.lights.push(sun(1e5, [1.0; 3], -Vec3::Y));
     let camera = Camera::look_at(Vec3::new(0.0, 3.0, 3.0), Vec3::ZERO, Vec3::Y, 0.3);
     let settings =
         RenderSettings { width: 8, height: 8, spp: 4, max_depth: 1, ..Default::default() };

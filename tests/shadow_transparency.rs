@@ -10,9 +10,9 @@ use std::sync::Arc;
 use brume::app::{CameraOverride, DevelopedImage, Lights, RenderSettings, Renderer};
 use brume::camera::Camera;
 use brume::scene::{
-    AlphaMode, Light, LightKind, LoadedScene, Material, MeshData, MeshInstance, ShapeInstance,
-    ShapeKind,
+    AlphaMode, LoadedScene, Material, MeshData, MeshInstance, ShapeInstance, ShapeKind,
 };
+use brume::testing::render::nee_and_bsdf_only;
 use common::scenes::*;
 use glam::{Mat4, Vec3};
 
@@ -49,14 +49,7 @@ fn floor_under(pane_material: Option<(Material, bool)>) -> f64 {
         scene.materials.push(m);
         scene.meshes.push(pane(1, up));
     }
-    scene.lights.push(Light {
-        name: "sun".into(),
-        kind: LightKind::Directional { illuminance: 1000.0 },
-        color: [1.0; 3],
-        position: Vec3::ZERO,
-        direction: -Vec3::Y,
-        range: None,
-    });
+    scene.lights.push(sun(1000.0, [1.0; 3], -Vec3::Y));
     // Looking up at the floor's underside would see nothing: look down from below the
     // pane's plane, at a slant, so the pane is out of view and only its shadow shows.
     let camera = Camera::look_at(Vec3::new(0.0, 0.9, 0.9), Vec3::ZERO, Vec3::Y, 0.3);
@@ -144,49 +137,24 @@ fn emissive_disc_nee_and_bsdf_only_agree() {
         name: "lamp".into(),
     });
     let camera = Camera::look_at(Vec3::new(0.0, 0.6, 3.0), Vec3::ZERO, Vec3::Y, 0.5);
-    let render = |nee: bool| -> Vec<f64> {
-        let settings = RenderSettings {
-            width: 24,
-            height: 24,
-            spp: if nee { 64 } else { 1024 },
-            max_depth: 2,
-            seed: if nee { 1 } else { 2 },
-            ..Default::default()
-        };
-        let mut r = Renderer::new(settings);
-        r.world_mut().insert_resource(CameraOverride(camera.clone()));
-        r.set_scene(scene.clone());
-        r.prepare().expect("prepare");
-        let lights = &r.world().resource::<Lights>().0;
-        if nee {
-            assert!(
-                lights.lights().iter().any(|l| matches!(l, brume::lights::Light::Disc { .. })),
-                "the disc is a light"
-            );
-        } else {
-            let g = brume::accel::SceneGeometry::default();
-            let m = brume::material::MaterialTable::new(
-                vec![],
-                vec![],
-                brume::material::EmissiveUnits::Nits,
-            );
-            r.world_mut().insert_resource(Lights(brume::lights::LightSet::build(
-                &[],
-                &g,
-                &m,
-                None,
-                None,
-            )));
-        }
-        while r.render_pass().expect("pass") {}
-        r.finish().expect("finish");
-        luminances(&r.world().resource::<DevelopedImage>().linear)
+    let settings = |nee: bool| RenderSettings {
+        width: 24,
+        height: 24,
+        spp: if nee { 64 } else { 1024 },
+        max_depth: 2,
+        seed: if nee { 1 } else { 2 },
+        ..Default::default()
     };
-    let (a, b) = (render(true), render(false));
-    let diff: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+    let (a, b) = nee_and_bsdf_only(&scene, &camera, settings, |r| {
+        let lights = &r.world().resource::<Lights>().0;
+        assert!(
+            lights.lights().iter().any(|l| matches!(l, brume::lights::Light::Disc { .. })),
+            "the disc is a light"
+        );
+    });
     let (mean_a, se_a) = mean_and_se(&a);
     let (mean_b, se_b) = mean_and_se(&b);
-    let (d, se) = mean_and_se(&diff);
+    let (d, se) = paired_difference(&a, &b);
     eprintln!(
         "NEE {mean_a:.5} ± {se_a:.1e}, BSDF only {mean_b:.5} ± {se_b:.1e}, difference {d:.2e} ± {se:.1e}"
     );

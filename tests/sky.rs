@@ -138,7 +138,7 @@ fn clamped_flag_is_reported_for_out_of_range_parameters() {
     assert!(!p(SkyModelKind::HosekWilkie, 1.0, 1.0).clamped(), "Hošek T = 1, albedo 1 valid");
     assert!(p(SkyModelKind::HosekWilkie, 11.0, 0.3).clamped(), "Hošek T = 11 must be clamped");
     assert!(p(SkyModelKind::HosekWilkie, 3.0, 1.5).clamped(), "Hošek albedo 1.5 must be clamped");
-    let perez = SkyModelKind::Perez(PerezInput::ClearnessBrightness { epsilon: 20.0, delta: 0.2 });
+    let perez = perez(20.0, 0.2);
     assert!(p(perez, 3.0, 0.3).clamped(), "Perez ε = 20 must be clamped");
 }
 
@@ -360,6 +360,20 @@ fn hosek_zenith_matches_dataset_readme_example() {
     );
 }
 
+/// The upper hemisphere's (μ = cos θ, φ) midpoint rule with `n × 2n` cells: calls
+/// `f(w, μ)` at each cell's centre, every cell of solid angle `2π / (2n²)` (the callers
+/// scale their sums by it).
+fn for_each_midpoint(n: usize, mut f: impl FnMut(Vec3, f64)) {
+    for i in 0..n {
+        let mu = (i as f64 + 0.5) / n as f64;
+        let st = (1.0 - mu * mu).sqrt();
+        for j in 0..2 * n {
+            let ph = (j as f64 + 0.5) / (2 * n) as f64 * 2.0 * PI;
+            f(Vec3::new((st * ph.cos()) as f32, mu as f32, (st * ph.sin()) as f32), mu);
+        }
+    }
+}
+
 /// `∫_{H²} L cos θ dω` of the analytic model at the wavelengths `l`, by a midpoint rule in
 /// (μ = cos θ, φ) with `n × 2n` cells.
 fn horizontal_irradiance_quadrature(
@@ -368,18 +382,12 @@ fn horizontal_irradiance_quadrature(
     n: usize,
 ) -> [f64; 4] {
     let mut acc = [0.0f64; 4];
-    for i in 0..n {
-        let mu = (i as f64 + 0.5) / n as f64;
-        let st = (1.0 - mu * mu).sqrt();
-        for j in 0..2 * n {
-            let ph = (j as f64 + 0.5) / (2 * n) as f64 * 2.0 * PI;
-            let w = Vec3::new((st * ph.cos()) as f32, mu as f32, (st * ph.sin()) as f32);
-            let r = model.radiance(w, l);
-            for k in 0..4 {
-                acc[k] += r[k] as f64 * mu;
-            }
+    for_each_midpoint(n, |w, mu| {
+        let r = model.radiance(w, l);
+        for k in 0..4 {
+            acc[k] += r[k] as f64 * mu;
         }
-    }
+    });
     acc.map(|a| a * 2.0 * PI / (2 * n * n) as f64)
 }
 
@@ -390,18 +398,12 @@ fn horizontal_illuminance_xyz(model: &SkyModel, n: usize) -> Vec3 {
     let b = model.basis();
     let xyz = b.channel_xyz();
     let mut acc = [0.0f64; 11];
-    for i in 0..n {
-        let mu = (i as f64 + 0.5) / n as f64;
-        let st = (1.0 - mu * mu).sqrt();
-        for j in 0..2 * n {
-            let ph = (j as f64 + 0.5) / (2 * n) as f64 * 2.0 * PI;
-            let w = Vec3::new((st * ph.cos()) as f32, mu as f32, (st * ph.sin()) as f32);
-            let wts = model.basis_weights(w);
-            for c in 0..b.channels() {
-                acc[c] += wts[c] as f64 * mu;
-            }
+    for_each_midpoint(n, |w, mu| {
+        let wts = model.basis_weights(w);
+        for c in 0..b.channels() {
+            acc[c] += wts[c] as f64 * mu;
         }
-    }
+    });
     let k = 2.0 * PI / (2 * n * n) as f64;
     (0..b.channels()).map(|c| xyz[c] * (acc[c] * k) as f32).sum()
 }
@@ -505,6 +507,12 @@ fn xyz_y_of_weights(model: &SkyModel, channel_y: &[f32], w: Vec3) -> f64 {
     (0..model.basis().channels()).map(|c| wts[c] as f64 * channel_y[c] as f64).sum::<f64>().max(0.0)
 }
 
+/// The Perez sky from clearness `epsilon` (ε, 1–12 in the model's bins) and brightness
+/// `delta` (Δ) (Perez, Seals, Michalsky 1993).
+fn perez(epsilon: f32, delta: f32) -> SkyModelKind {
+    SkyModelKind::Perez(PerezInput::ClearnessBrightness { epsilon, delta })
+}
+
 /// Map table directions (+Y pole) to the χ² harness's +Z pole: (x, y, z) → (x, z, y), so the
 /// harness's (θ, φ) cells coincide with the table's (v, u) cells.
 fn to_harness(w: Vec3) -> Vec3 {
@@ -523,16 +531,7 @@ fn sky_table_sampling_chi2_normalisation_and_inversion() {
                 ..SkyParams::default()
             },
         ),
-        (
-            "perez",
-            SkyParams {
-                model: SkyModelKind::Perez(PerezInput::ClearnessBrightness {
-                    epsilon: 3.0,
-                    delta: 0.3,
-                }),
-                ..SkyParams::default()
-            },
-        ),
+        ("perez", SkyParams { model: perez(3.0, 0.3), ..SkyParams::default() }),
     ] {
         let (model, _) = params.build();
         // 128 × 64 table and a 64 × 128 harness grid aligned with its cells: the pdf is then
@@ -616,11 +615,7 @@ fn sun_cone_sampling_chi2_and_consistency() {
 
 #[test]
 fn sun_irradiance_equals_solid_angle_integral() {
-    for kind in [
-        SkyModelKind::HosekWilkie,
-        SkyModelKind::Preetham,
-        SkyModelKind::Perez(PerezInput::ClearnessBrightness { epsilon: 6.0, delta: 0.15 }),
-    ] {
+    for kind in [SkyModelKind::HosekWilkie, SkyModelKind::Preetham, perez(6.0, 0.15)] {
         let (_, sun) =
             SkyParams { model: kind, sun_elevation_deg: 40.0, ..SkyParams::default() }.build();
         let frame = brume::math::Frame::from_z(sun.direction());
@@ -728,16 +723,7 @@ fn lambertian_plane_irradiance_two_ways() {
             },
         ),
         ("preetham", SkyParams { model: SkyModelKind::Preetham, ..SkyParams::default() }),
-        (
-            "perez",
-            SkyParams {
-                model: SkyModelKind::Perez(PerezInput::ClearnessBrightness {
-                    epsilon: 4.0,
-                    delta: 0.2,
-                }),
-                ..SkyParams::default()
-            },
-        ),
+        ("perez", SkyParams { model: perez(4.0, 0.2), ..SkyParams::default() }),
     ] {
         let (model, _) = params.build();
         let table = SkyTable::new(&model, 256, 128);

@@ -4,13 +4,14 @@
 mod common;
 
 use brume::accel::SceneGeometry;
-use brume::app::{CameraOverride, DevelopedImage, Lights, RenderSettings, Renderer};
+use brume::app::{Lights, RenderSettings};
 use brume::camera::Camera;
 use brume::geometry::{Ray, Shape, Sphere};
 use brume::lights::{LightContext, LightSet, sample_sphere, sphere_pdf};
 use brume::material::{EmissiveUnits, MaterialTable};
 use brume::scene::{LoadedScene, Material, ShapeInstance, ShapeKind};
 use brume::spectral::SampledWavelengths;
+use brume::testing::render::nee_and_bsdf_only;
 use common::chi2::*;
 use common::scenes::*;
 use glam::{Mat4, Vec2, Vec3};
@@ -205,35 +206,20 @@ fn emissive_sphere_nee_and_bsdf_only_renders_agree() {
     // Low camera looking down at the floor under the lamp; the lamp itself is out of view,
     // so every pixel is lit light, not the emitter seen directly.
     let camera = Camera::look_at(Vec3::new(0.0, 0.6, 3.0), Vec3::new(0.0, 0.0, 0.0), Vec3::Y, 0.5);
-    let render = |nee: bool| -> Vec<f64> {
-        let settings = RenderSettings {
-            width: 24,
-            height: 24,
-            spp: 256,
-            max_depth: 2,
-            seed: if nee { 1 } else { 2 },
-            ..Default::default()
-        };
-        let mut r = Renderer::new(settings);
-        r.world_mut().insert_resource(CameraOverride(camera.clone()));
-        r.set_scene(scene.clone());
-        r.prepare().expect("prepare");
-        if nee {
-            assert_eq!(r.world().resource::<Lights>().0.emissive_sphere_count(), 1);
-        } else {
-            let g = SceneGeometry::default();
-            let m = MaterialTable::new(vec![], vec![], EmissiveUnits::Nits);
-            r.world_mut().insert_resource(Lights(LightSet::build(&[], &g, &m, None, None)));
-        }
-        while r.render_pass().expect("pass") {}
-        r.finish().expect("finish");
-        luminances(&r.world().resource::<DevelopedImage>().linear)
+    let settings = |nee: bool| RenderSettings {
+        width: 24,
+        height: 24,
+        spp: 256,
+        max_depth: 2,
+        seed: if nee { 1 } else { 2 },
+        ..Default::default()
     };
-    let (a, b) = (render(true), render(false));
-    let diff: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+    let (a, b) = nee_and_bsdf_only(&scene, &camera, settings, |r| {
+        assert_eq!(r.world().resource::<Lights>().0.emissive_sphere_count(), 1);
+    });
     let (mean_a, _) = mean_and_se(&a);
     let (mean_b, _) = mean_and_se(&b);
-    let (d, se) = mean_and_se(&diff);
+    let (d, se) = paired_difference(&a, &b);
     eprintln!("NEE {mean_a:.5}, BSDF only {mean_b:.5}, difference {d:.2e} ± {se:.1e}");
     assert!(mean_a > 0.0, "the sphere lights the floor");
     // Pixels are independent (own seeds), so the differences' mean has this standard error;

@@ -15,6 +15,15 @@ pub fn mean_and_se(v: &[f64]) -> (f64, f64) {
     (mean, (var / n).sqrt())
 }
 
+/// Mean and standard error of the per-pixel differences `a[i] − b[i]` of two renders of
+/// one scene (pixels beyond the shorter image are ignored). With independent pixel
+/// estimates this is the paired test two unbiased estimators must pass: the mean
+/// difference within a few standard errors of zero.
+pub fn paired_difference(a: &[f64], b: &[f64]) -> (f64, f64) {
+    let diff: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    mean_and_se(&diff)
+}
+
 /// Asserts that a Monte Carlo `mean` with standard error `se` agrees with the closed form
 /// `expected`: within `k` standard errors (the statistical part) plus `bias` (a stated,
 /// deterministic error of the estimator, e.g. quadrature or table error).

@@ -137,6 +137,37 @@ impl TestRender {
     }
 }
 
+/// An `after_build` for [`TestRender::run_with`]: replaces the light set Build made by an
+/// empty one, so next-event estimation finds nothing and emitters are reached by BSDF
+/// sampling alone (the reference an NEE + MIS render must agree with).
+pub fn without_lights(r: &mut Renderer) {
+    let geometry = crate::accel::SceneGeometry::default();
+    let materials =
+        crate::material::MaterialTable::new(vec![], vec![], crate::material::EmissiveUnits::Nits);
+    let empty = crate::lights::LightSet::build(&[], &geometry, &materials, None, None);
+    r.world_mut().insert_resource(crate::app::Lights(empty));
+}
+
+/// Renders `scene` through `camera` twice, for the NEE-versus-BSDF-only test of an
+/// emitter: with the light set Build made (next-event estimation and MIS; `check` inspects
+/// the prepared renderer first, e.g. that the emitter is a light), then [`without_lights`]
+/// (BSDF sampling alone). `settings(nee)` gives each render's settings (use different
+/// seeds, so the pixels are independent). Returns the two images' pixel luminances.
+#[track_caller]
+pub fn nee_and_bsdf_only(
+    scene: &LoadedScene,
+    camera: &Camera,
+    settings: impl Fn(bool) -> RenderSettings,
+    check: impl FnOnce(&Renderer),
+) -> (Vec<f64>, Vec<f64>) {
+    let nee = TestRender::new(settings(true)).camera(camera.clone());
+    let bsdf_only = TestRender::new(settings(false)).camera(camera.clone());
+    (
+        nee.run_with(scene.clone(), |r| check(r)).luminances(),
+        bsdf_only.run_with(scene.clone(), without_lights).luminances(),
+    )
+}
+
 fn collect(r: &Renderer, stats: RenderStats) -> Rendered {
     let w = r.world();
     Rendered {

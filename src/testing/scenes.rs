@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::scene::{LoadedScene, Material, MeshData, MeshInstance};
+use crate::scene::{Light, LightKind, LoadedScene, Material, MeshData, MeshInstance};
 use glam::{Mat4, Vec2, Vec3};
 
 /// A Lambertian material (no specular lobe: KHR_materials_specular factor 0).
@@ -13,6 +13,18 @@ pub fn lambert(rgb: [f32; 3]) -> Material {
         base_color: [rgb[0], rgb[1], rgb[2], 1.0],
         metallic: 0.0,
         roughness: 1.0,
+        specular_factor: 0.0,
+        ..Material::default()
+    }
+}
+
+/// A black, non-metallic, non-specular emitter: `nits` cd/m² (≥ 0) in each RGB channel.
+pub fn black_emitter(nits: f32) -> Material {
+    Material {
+        name: "emitter".into(),
+        emissive: [nits; 3],
+        base_color: [0.0, 0.0, 0.0, 1.0],
+        metallic: 0.0,
         specular_factor: 0.0,
         ..Material::default()
     }
@@ -80,6 +92,20 @@ pub fn ground_quad(half: f32, material: u32) -> MeshData {
         colors: vec![],
         indices: vec![0, 2, 1, 0, 3, 2],
         material,
+    }
+}
+
+/// A directional light named "sun": `illuminance` in lux (≥ 0) on a surface facing it,
+/// linear RGB `color`, shining along the unit vector `direction` (from the sun towards the
+/// scene; taken as given, so a caller's exact floats reach the light).
+pub fn sun(illuminance: f32, color: [f32; 3], direction: Vec3) -> Light {
+    Light {
+        name: "sun".into(),
+        kind: LightKind::Directional { illuminance },
+        color,
+        position: Vec3::ZERO,
+        direction,
+        range: None,
     }
 }
 
