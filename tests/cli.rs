@@ -1,23 +1,12 @@
 //! The `brume` binary end to end: renders write their outputs; every bad input gives one
 //! clear error line naming the file, a non-zero exit, no panic and no output file.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "common/cli.rs"]
+mod cli;
 
-fn brume(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_brume")).args(args).output().expect("run brume")
-}
+use std::path::Path;
 
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brume-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+use cli::*;
 
 #[test]
 fn renders_the_default_scene_to_png_and_exr() {

@@ -2,28 +2,17 @@
 //! and ground (`--ground`, `[ground]`), `--exposure` as an offset from automatic exposure
 //! and `--exposure-abs`, and the exposure mask.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "common/cli.rs"]
+mod cli;
+
+use std::path::Path;
+use std::process::Output;
 
 use brume::app::{
     DefaultLook, DevelopedImage, Effects, ExposureMask, GroundMode, RenderSettings, Renderer,
 };
 use brume::film::Exposure;
-
-fn brume(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_brume")).args(args).output().expect("run brume")
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brume-defaults-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+use cli::*;
 
 const SMALL: [&str; 6] = ["--width", "24", "--height", "16", "--spp", "4"];
 
@@ -33,10 +22,6 @@ fn render(scene: &str, extra: &[&str], out: &Path) -> Output {
     args.extend(extra);
     args.extend(["-o", out.to_str().unwrap()]);
     brume(&args)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn png_mean(p: &Path) -> f64 {

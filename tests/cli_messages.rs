@@ -2,31 +2,13 @@
 //! `brume sky` writes what the extension says, flag errors quote what the user typed, TOML
 //! errors list every unknown key with a suggestion, and `brume info` speaks in words.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "common/cli.rs"]
+mod cli;
 
-fn brume(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_brume")).args(args).output().expect("run brume")
-}
+use std::path::Path;
+use std::process::Output;
 
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brume-msg-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use cli::*;
 
 /// `brume sky --width 32 -o PATH` with the default model.
 fn sky_to(path: &Path) -> Output {
