@@ -7,19 +7,13 @@ use std::path::Path;
 
 use brume::accuracy::{Reference, Study, StudyBase, Sweep, log_log_slope, run_study, write_study};
 use brume::app::RenderSettings;
-use brume::camera::Camera;
-use glam::Vec3;
+use brume::testing::render::TestRender;
 
 fn room(max_depth: u32) -> StudyBase {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/accuracy/room.toml");
-    let (file, scene) = brume::scene::load_scene_file(&path).expect("room.toml loads");
-    let c = file.camera.expect("room.toml has a camera");
-    let camera = Camera::look_at(
-        Vec3::from(c.position),
-        Vec3::from(c.look_at),
-        Vec3::Y,
-        c.yfov_deg.unwrap_or(40.0).to_radians(),
-    );
+    // The file's scene and camera; the study sets its own size, samples and depth.
+    let (scene, file) = TestRender::from_scene_file(&path, RenderSettings::default());
+    let camera = file.camera.expect("room.toml has a camera");
     StudyBase {
         scene,
         settings: RenderSettings {

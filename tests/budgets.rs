@@ -6,8 +6,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use brume::app::{FilmBuffer, RenderSettings, Renderer, StopReason};
-use brume::camera::Camera;
-use glam::Vec3;
+use brume::testing::render::TestRender;
 
 fn repo(rel: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
@@ -105,18 +104,10 @@ fn bad_budgets_are_errors_naming_the_flag() {
 
 fn room(settings: RenderSettings) -> Renderer {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/accuracy/room.toml");
-    let (file, scene) = brume::scene::load_scene_file(&path).expect("room.toml loads");
-    let c = file.camera.expect("camera");
-    let cam = Camera::look_at(
-        Vec3::from(c.position),
-        Vec3::from(c.look_at),
-        Vec3::Y,
-        c.yfov_deg.unwrap_or(40.0).to_radians(),
-    );
-    let mut r = Renderer::new(settings);
-    r.world_mut().insert_resource(brume::app::CameraOverride(cam));
-    r.set_scene(scene);
-    r
+    // The file's scene and camera, with the test's settings rather than its [render].
+    let (scene, file) = TestRender::from_scene_file(&path, RenderSettings::default());
+    let camera = file.camera.expect("camera");
+    TestRender::new(settings).camera(camera).renderer(scene)
 }
 
 fn luminance(r: &Renderer) -> Vec<f64> {
