@@ -1,23 +1,16 @@
 //! `brume render --time`, `--target-error` and Ctrl-C: the render stops between passes, the
 //! stats line reports the achieved error estimate, and the estimate is honest.
 
-use std::path::{Path, PathBuf};
+#[path = "common/cli.rs"]
+mod cli;
+
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 use brume::app::{FilmBuffer, RenderSettings, Renderer, StopReason};
 use brume::testing::render::TestRender;
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brume-budget-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+use cli::{repo, scratch};
 
 /// The stats line's `estimated relative error: X`.
 fn reported_error(stderr: &str) -> Option<f64> {

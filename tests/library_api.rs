@@ -1,20 +1,17 @@
 //! The library path (issue 13, item 8): scene files through `Renderer`, the diagnostics
 //! resource, the output check before rendering, and where exposure is metered.
 
+#[path = "common/cli.rs"]
+mod cli;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use brume::prelude::*;
+use cli::scratch;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brume-lib-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
 }
 
 #[test]

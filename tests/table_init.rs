@@ -8,16 +8,14 @@
 //! shows the first use), under a time limit: a hang fails the test instead of hanging CI.
 //! `BRUME_KEEP_TABLE_SCENE=1` keeps the scene in the temporary directory.
 
-use std::path::{Path, PathBuf};
+#[path = "common/cli.rs"]
+mod cli;
+
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brume-tables-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+use cli::scratch;
 
 /// A UV sphere (positions, normals, indices) of radius `r` about `c`.
 fn sphere(
