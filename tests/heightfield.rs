@@ -4,7 +4,7 @@
 mod common;
 
 use brume::accel::SceneGeometry;
-use brume::geometry::{HeightField, Ray, ShearedRay, spawn_ray};
+use brume::geometry::{HeightField, Ray, Shape, ShapeHit, ShearedRay, spawn_ray};
 use brume::scene::{HeightMap, ShapeInstance, ShapeKind};
 use brume::testing::xorshift;
 use glam::{Mat4, Vec2, Vec3};
@@ -98,6 +98,23 @@ fn heightfield_is_watertight_and_matches_brute_force() {
     assert!(checked > 10_000, "{checked} rays");
 }
 
+/// A ray spawned from the height-field hit `h` towards `w` does not hit the triangle it
+/// leaves (a height-field hit's `local.z` names its triangle); `s` is the field's scale,
+/// for the message.
+#[track_caller]
+fn assert_leaves_its_triangle(shape: &Shape, h: &ShapeHit, w: Vec3, s: f32) {
+    let sg = shape.surface(h.local);
+    let r = spawn_ray(sg.p, sg.p_error, sg.n, w);
+    if let Some(h2) = shape.intersect(r.o, r.d, f32::INFINITY) {
+        assert_ne!(
+            h2.local.z.to_bits(),
+            h.local.z.to_bits(),
+            "scale {s}: re-hit its own triangle at t = {} (w {w})",
+            h2.t
+        );
+    }
+}
+
 /// Rays spawned from a height-field hit never re-hit the triangle they leave, at field
 /// sizes from 1e-3 m to 1e6 m (other triangles may be hit: terrain is not convex).
 #[test]
@@ -106,7 +123,7 @@ fn heightfield_spawned_rays_do_not_rehit_their_triangle() {
     for exp in -3..=6 {
         let s = 10f32.powi(exp);
         let hf = Arc::new(bumpy(17, s));
-        let geometry = brume::geometry::Shape::HeightField(hf.clone());
+        let geometry = Shape::HeightField(hf.clone());
         let mut hits = 0;
         for _ in 0..3000 {
             let o = Vec3::new(rnd() - 0.5, 1.0, rnd() - 0.5) * s;
@@ -115,17 +132,8 @@ fn heightfield_spawned_rays_do_not_rehit_their_triangle() {
                 continue;
             };
             hits += 1;
-            let sg = geometry.surface(h.local);
             let w = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize();
-            let r = spawn_ray(sg.p, sg.p_error, sg.n, w);
-            if let Some(h2) = geometry.intersect(r.o, r.d, f32::INFINITY) {
-                assert_ne!(
-                    h2.local.z.to_bits(),
-                    h.local.z.to_bits(),
-                    "scale {s}: re-hit its own triangle at t = {} (w {w})",
-                    h2.t
-                );
-            }
+            assert_leaves_its_triangle(&geometry, &h, w, s);
         }
         assert!(hits > 2000, "scale {s}: {hits} hits");
     }
@@ -200,7 +208,7 @@ fn srtm_tile_and_png_load() {
 /// at sizes from 1e-3 to 1e6 m.
 #[test]
 fn rotated_heightfield_matches_brute_force_and_does_not_rehit() {
-    use brume::geometry::{RigidFrame, Shape};
+    use brume::geometry::RigidFrame;
     let mut rnd = xorshift(0x5eed);
     for exp in [-3, 0, 3, 6] {
         let s = 10f32.powi(exp);
@@ -245,18 +253,10 @@ fn rotated_heightfield_matches_brute_force_and_does_not_rehit() {
             }
             if let Some(h) = shape.intersect(o, d, f32::INFINITY) {
                 hits += 1;
-                let sg = shape.surface(h.local);
-                assert!(sg.n.dot(up) > 0.0, "scale {s}: normal {:?} faces the frame's +Y", sg.n);
+                let n = shape.surface(h.local).n;
+                assert!(n.dot(up) > 0.0, "scale {s}: normal {n:?} faces the frame's +Y");
                 let w = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize();
-                let r2 = spawn_ray(sg.p, sg.p_error, sg.n, w);
-                if let Some(h2) = shape.intersect(r2.o, r2.d, f32::INFINITY) {
-                    assert_ne!(
-                        h2.local.z.to_bits(),
-                        h.local.z.to_bits(),
-                        "scale {s}: re-hit its own triangle at t = {}",
-                        h2.t
-                    );
-                }
+                assert_leaves_its_triangle(&shape, &h, w, s);
             }
         }
         assert!(hits > n / 2, "scale {s}: {hits} hits");

@@ -227,15 +227,6 @@ fn spawned_rays_do_not_reintersect_instances_across_magnitudes() {
     }
 }
 
-fn emitter(nits: f32) -> Material {
-    Material {
-        name: "lamp".into(),
-        base_color: [0.0, 0.0, 0.0, 1.0],
-        emissive: [nits; 3],
-        ..Material::default()
-    }
-}
-
 /// Instanced emissive meshes are lights: one light per instance triangle, sampled points
 /// lie on the right instance, and the pdf MIS uses for a BSDF hit on that instance equals
 /// the sampling pdf (a wrong instance → light index map breaks both).
@@ -247,7 +238,7 @@ fn instanced_emitters_are_light_sampled_consistently() {
     let g = SceneGeometry::build_with(&placements, &[], Instancing::On);
     assert_eq!(g.instance_count(), 3);
     let materials =
-        MaterialTable::new(vec![lambert([0.5; 3]), emitter(100.0)], vec![], EmissiveUnits::Nits);
+        MaterialTable::new(vec![lambert([0.5; 3]), lamp(100.0)], vec![], EmissiveUnits::Nits);
     let set = LightSet::build(&[], &g, &materials, None, None);
     assert_eq!(set.emissive_triangle_count(), 3 * tris);
     let lambda = SampledWavelengths::sample_visible(0.37);
@@ -364,7 +355,7 @@ fn instanced_scenes_render_like_flattened() {
     );
     assert_renders_agree("diffuse copies", &diffuse, &camera, 64);
     let lamps =
-        instances_on_floor(flat_sphere(0.2, 8, 16, 1), 9, vec![lambert([0.6; 3]), emitter(5.0e4)]);
+        instances_on_floor(flat_sphere(0.2, 8, 16, 1), 9, vec![lambert([0.6; 3]), lamp(5.0e4)]);
     assert_renders_agree("instanced lamps", &lamps, &camera, 384);
 }
 
@@ -404,7 +395,7 @@ fn instanced_glass_with_interior_media_renders_like_flattened() {
 fn renderer_builds_lights_for_instanced_emitters() {
     let mesh = flat_sphere(0.2, 8, 16, 1);
     let tris = mesh.triangle_count();
-    let scene = instances_on_floor(mesh, 4, vec![lambert([0.6; 3]), emitter(50.0)]);
+    let scene = instances_on_floor(mesh, 4, vec![lambert([0.6; 3]), lamp(50.0)]);
     let mut r = Renderer::new(RenderSettings { width: 8, height: 8, spp: 1, ..Default::default() });
     r.set_scene(scene);
     r.prepare().expect("prepare");

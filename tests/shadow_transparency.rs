@@ -105,28 +105,13 @@ fn shadow_rays_see_through_as_camera_rays_do() {
     assert!((blend - 0.7).abs() < 1e-4, "blended pane lets {blend} through, expected 0.7");
 }
 
-fn disc_lamp(nits: f32) -> Material {
-    Material {
-        name: "disc lamp".into(),
-        base_color: [0.0, 0.0, 0.0, 1.0],
-        emissive: [nits; 3],
-        ..Material::default()
-    }
-}
-
 /// An emissive disc facing down over a floor: NEE (area sampling of the disc) and BSDF
 /// sampling alone give the same image, and NEE is far less noisy.
 #[test]
 fn emissive_disc_nee_and_bsdf_only_agree() {
     let mut scene =
-        LoadedScene { materials: vec![lambert([0.7; 3]), disc_lamp(1.0e5)], ..Default::default() };
-    scene.shapes.push(ShapeInstance {
-        kind: ShapeKind::Plane,
-        transform: Mat4::IDENTITY,
-        material: 0,
-        uv_scale: 1.0,
-        name: "floor".into(),
-    });
+        LoadedScene { materials: vec![lambert([0.7; 3]), lamp(1.0e5)], ..Default::default() };
+    scene.shapes.push(floor_plane(0));
     // A disc's normal is local +Y; flip it to face the floor.
     scene.shapes.push(ShapeInstance {
         kind: ShapeKind::Disc { radius: 0.5 },

@@ -17,13 +17,7 @@ use common::scenes::*;
 use glam::{Mat4, Vec2, Vec3};
 
 fn emitter(nits: f32, double_sided: bool) -> Material {
-    Material {
-        name: "lamp".into(),
-        base_color: [0.0, 0.0, 0.0, 1.0],
-        emissive: [nits; 3],
-        double_sided,
-        ..Material::default()
-    }
+    Material { double_sided, ..lamp(nits) }
 }
 
 fn sphere_shape(c: Vec3, r: f32, material: u32) -> ShapeInstance {
@@ -195,13 +189,7 @@ fn emissive_sphere_nee_and_bsdf_only_renders_agree() {
         materials: vec![lambert([0.7, 0.7, 0.7]), emitter(2.0e5, false)],
         ..Default::default()
     };
-    scene.shapes.push(ShapeInstance {
-        kind: ShapeKind::Plane,
-        transform: Mat4::IDENTITY,
-        material: 0,
-        uv_scale: 1.0,
-        name: "floor".into(),
-    });
+    scene.shapes.push(floor_plane(0));
     scene.shapes.push(sphere_shape(Vec3::new(0.0, 1.2, 0.0), 0.5, 1));
     // Low camera looking down at the floor under the lamp; the lamp itself is out of view,
     // so every pixel is lit light, not the emitter seen directly.

@@ -3,7 +3,9 @@
 
 use std::sync::Arc;
 
-use crate::scene::{Light, LightKind, LoadedScene, Material, MeshData, MeshInstance};
+use crate::scene::{
+    Light, LightKind, LoadedScene, Material, MeshData, MeshInstance, ShapeInstance, ShapeKind,
+};
 use glam::{Mat4, Vec2, Vec3};
 
 /// A Lambertian material (no specular lobe: KHR_materials_specular factor 0).
@@ -26,6 +28,18 @@ pub fn black_emitter(nits: f32) -> Material {
         base_color: [0.0, 0.0, 0.0, 1.0],
         metallic: 0.0,
         specular_factor: 0.0,
+        ..Material::default()
+    }
+}
+
+/// A lamp: emission `nits` cd/m² (≥ 0) in each RGB channel over a black base colour, the
+/// rest glTF's defaults (so no diffuse response; unlike [`black_emitter`], not forced
+/// non-metallic and non-specular).
+pub fn lamp(nits: f32) -> Material {
+    Material {
+        name: "lamp".into(),
+        base_color: [0.0, 0.0, 0.0, 1.0],
+        emissive: [nits; 3],
         ..Material::default()
     }
 }
@@ -92,6 +106,17 @@ pub fn ground_quad(half: f32, material: u32) -> MeshData {
         colors: vec![],
         indices: vec![0, 2, 1, 0, 3, 2],
         material,
+    }
+}
+
+/// The infinite plane y = 0 (normal +Y) as a shape named "floor", UV scale 1.
+pub fn floor_plane(material: u32) -> ShapeInstance {
+    ShapeInstance {
+        kind: ShapeKind::Plane,
+        transform: Mat4::IDENTITY,
+        material,
+        uv_scale: 1.0,
+        name: "floor".into(),
     }
 }
 
