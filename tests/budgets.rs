@@ -1,24 +1,16 @@
 //! `brume render --time`, `--target-error` and Ctrl-C: the render stops between passes, the
 //! stats line reports the achieved error estimate, and the estimate is honest.
 
-use std::path::{Path, PathBuf};
+#[path = "common/cli.rs"]
+mod cli;
+
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 use brume::app::{FilmBuffer, RenderSettings, Renderer, StopReason};
-use brume::camera::Camera;
-use glam::Vec3;
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel).to_string_lossy().into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brume-budget-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+use brume::testing::render::TestRender;
+use cli::{repo, scratch};
 
 /// The stats line's `estimated relative error: X`.
 fn reported_error(stderr: &str) -> Option<f64> {
@@ -105,18 +97,10 @@ fn bad_budgets_are_errors_naming_the_flag() {
 
 fn room(settings: RenderSettings) -> Renderer {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/accuracy/room.toml");
-    let (file, scene) = brume::scene::load_scene_file(&path).expect("room.toml loads");
-    let c = file.camera.expect("camera");
-    let cam = Camera::look_at(
-        Vec3::from(c.position),
-        Vec3::from(c.look_at),
-        Vec3::Y,
-        c.yfov_deg.unwrap_or(40.0).to_radians(),
-    );
-    let mut r = Renderer::new(settings);
-    r.world_mut().insert_resource(brume::app::CameraOverride(cam));
-    r.set_scene(scene);
-    r
+    // The file's scene and camera, with the test's settings rather than its [render].
+    let (scene, file) = TestRender::from_scene_file(&path, RenderSettings::default());
+    let camera = file.camera.expect("camera");
+    TestRender::new(settings).camera(camera).renderer(scene)
 }
 
 fn luminance(r: &Renderer) -> Vec<f64> {
