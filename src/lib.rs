@@ -90,11 +90,6 @@ pub mod math;
 pub mod media;
 mod names;
 pub mod sampling;
-// TODO(#13 item 9): broken and private intra-doc links in src/scene/ (types/materials.rs,
-// scene_file/mod.rs, gltf/mod.rs, obj.rs, texture.rs), left while that module is being
-// edited on another branch; allowed here so that `cargo doc` runs with `-D warnings`.
-// Remove once they are fixed.
-#[allow(rustdoc::broken_intra_doc_links, rustdoc::private_intra_doc_links)]
 pub mod scene;
 pub mod sky;
 pub mod spectral;

@@ -16,7 +16,7 @@ pub const DEFAULT_SPP: u32 = 64;
 /// Default longest path depth (Mitsuba convention; the peers' comparisons use 16).
 pub const DEFAULT_MAX_DEPTH: u32 = 16;
 
-/// Default wavelengths per path (hero + 3 rotations; see the README's accuracy study).
+/// Default wavelengths per path (hero + 3 rotations; see the accuracy study in `docs/accuracy.md`).
 pub const DEFAULT_WAVELENGTHS_PER_PATH: u32 = 4;
 
 /// Settings of one render. Valid ranges are checked by [`RenderSettings::validate`].

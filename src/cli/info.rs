@@ -175,7 +175,7 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     Ok(())
 }
 
-/// The defaults a render of this scene with no flags would use (README: "Defaults").
+/// The defaults a render of this scene with no flags would use (`docs/scene-files.md`, "Defaults for bare assets").
 fn print_defaults(w: &bevy_ecs::world::World) {
     let s = w.resource::<RenderSettings>();
     let look = w.get_resource::<brume::app::DefaultLook>();

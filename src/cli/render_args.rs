@@ -81,7 +81,7 @@ pub struct RenderArgs {
     pub ground: Option<String>,
     /// Add fog to the scene: comma-separated key=value pairs, e.g. `visibility=300m`,
     /// `sigma_s=0.02,sigma_a=0.002,g=0.7`, `visibility=2km,height=50m`, `droplet=10um`,
-    /// `min=-10:-1:-10,max=10:5:10` (see the README). May be given more than once.
+    /// `min=-10:-1:-10,max=10:5:10` (see docs/media.md). May be given more than once.
     #[arg(long = "fog")]
     pub fog: Vec<String>,
     /// Sky model: preetham, perez (perez:E,D or perez:direct_normal=W,diffuse_horizontal=W),

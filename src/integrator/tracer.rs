@@ -14,7 +14,7 @@ use crate::spectral::{SampledSpectrum, SampledWavelengths};
 /// Share of scattering directions in media steered towards the nearest point or spot
 /// light ([`crate::sampling::angular`]), the rest sampled by the phase function; one-sample
 /// MIS over both (balance heuristic). 0.5 measured best of 0.25 / 0.5 on
-/// `scenes/streetlamp.toml` (README, "Lamp halos in fog").
+/// `scenes/streetlamp.toml` (`docs/performance.md`, "Lamp halos in fog").
 pub const LAMP_GUIDE_SHARE: f32 = 0.5;
 
 /// Share of the scattering directions in a forward-scattering medium drawn from a

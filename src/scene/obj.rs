@@ -12,7 +12,7 @@
 //!   is treated exactly like a glTF `emissiveFactor × strength`, i.e. nits for (1,1,1)
 //!   (the Cornell box light writes Ke 17 12 4).
 //! - `map_Kd` → `base_color_texture` (sRGB-decoded), path relative to the OBJ's folder.
-//!   A missing texture file is an error ([`SceneErrorKind::MissingTexture`]), consistent
+//!   A missing texture file is an error ([`SceneErrorKind::MissingTexture`](crate::scene::SceneErrorKind::MissingTexture)), consistent
 //!   with glTF; an undecodable image is a warning and the slot is dropped.
 //! - `d` (dissolve), `Ni`, `illum`, `Ka` and the other maps are ignored.
 //! - No MTL (or a missing MTL file) → a warning and a default grey material

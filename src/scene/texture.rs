@@ -135,7 +135,7 @@ impl Texture {
     /// Mean and maximum of the texels that lookups anywhere in the UV box `lo`..`hi` can
     /// read: the box's texels and one more on each side (bilinear filtering), with the
     /// texture's wrap modes. A box spanning more than the whole texture reads it all.
-    /// Regions over [`MAX_REGION_TEXELS`] texels are read on a regular strided grid, so
+    /// Regions over `MAX_REGION_TEXELS` (65 536) texels are read on a regular strided grid, so
     /// `max` is then exact only for smooth content. A non-finite box reads the whole
     /// texture; an empty texture gives zeros.
     pub fn region_stats(&self, lo: Vec2, hi: Vec2) -> RegionStats {

@@ -31,7 +31,7 @@
 //! - Files written by Blender's exporter (`asset.generator` "Khronos glTF Blender I/O …")
 //!   have their emission marked [`EmissiveUnits::Blender`] (radiometric strength).
 //! - An extension used but not supported gets exactly one warning per file.
-//! - A missing image file is an error ([`SceneErrorKind::MissingTexture`]); an image that
+//! - A missing image file is an error ([`SceneErrorKind::MissingTexture`](crate::scene::SceneErrorKind::MissingTexture)); an image that
 //!   cannot be decoded (webp, ktx2, corrupt) is a warning and its slots are dropped.
 //! - Each glTF primitive becomes one [`MeshData`] (one material each); all nodes that use
 //!   the same glTF mesh share the same `Arc<MeshData>`.

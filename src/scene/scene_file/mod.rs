@@ -3,13 +3,13 @@
 //! with simple materials.
 //!
 //! Parsed with serde, `deny_unknown_fields` everywhere: a misspelt key is an error naming
-//! the key, the file, and the line/column ([`SceneErrorKind::UnknownKey`]); a bad value is
-//! [`SceneErrorKind::InvalidValue`] naming the key. Every `Option` field is `None` when the
+//! the key, the file, and the line/column ([`SceneErrorKind::UnknownKey`](crate::scene::SceneErrorKind::UnknownKey)); a bad value is
+//! [`SceneErrorKind::InvalidValue`](crate::scene::SceneErrorKind::InvalidValue) naming the key. Every `Option` field is `None` when the
 //! file does not give it, so the caller can tell "not given" from a default; the documented
 //! defaults are applied by the conversion helpers (`to_light`, `to_camera_desc`, ...).
 //!
 //! Sections named in [`RESERVED_SECTIONS`] (none at present) give
-//! [`SceneErrorKind::NotYetSupported`]. To add one: give [`SceneFile`] a field for it and
+//! [`SceneErrorKind::NotYetSupported`](crate::scene::SceneErrorKind::NotYetSupported). To add one: give [`SceneFile`] a field for it and
 //! remove its name from [`RESERVED_SECTIONS`].
 //!
 //! Relative paths (assets, textures, medium grid files) are relative to the scene file's
@@ -112,7 +112,7 @@ pub struct SceneFile {
 /// exist (it is not decoded here). `[sky]` / `[sun]`, when given, replace
 /// `LoadedScene::sky` / `LoadedScene::sun` from the assets (each on its own).
 ///
-/// An error inside an asset is wrapped in [`SceneErrorKind::Asset`], so the message names
+/// An error inside an asset is wrapped in [`SceneErrorKind::Asset`](crate::scene::SceneErrorKind::Asset), so the message names
 /// the scene file and the asset file.
 pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneError> {
     let sf = parse_scene_file(path)?;

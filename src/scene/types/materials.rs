@@ -38,9 +38,9 @@ impl TextureRef {
 /// `[[m00, m01, m02], [m10, m11, m12]]` (KHR_texture_transform).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UvTransform {
-    /// Row 0: u' = m[0]·u + m[1]·v + m[2].
+    /// Row 0: u' = `m[0]`·u + `m[1]`·v + `m[2]`.
     pub row_u: [f32; 3],
-    /// Row 1: v' = m[0]·u + m[1]·v + m[2] (with this row's m).
+    /// Row 1: v' = `m[0]`·u + `m[1]`·v + `m[2]` (with this row's m).
     pub row_v: [f32; 3],
 }
 
