@@ -74,8 +74,8 @@ fn bare_gltf_gets_default_sky_and_ground() {
     }
 }
 
-/// A scene with its own sky keeps it and gets no ground unless `--ground on`; bad modes,
-/// and the unimplemented shadow catcher, are refused with a message naming the flag.
+/// A scene with its own sky keeps it and gets no ground unless `--ground on` (or
+/// `shadow-catcher`); bad modes are refused with a message naming the flag.
 #[test]
 fn ground_flag_modes() {
     let d = scratch("modes");
@@ -88,12 +88,15 @@ fn ground_flag_modes() {
     let e = stderr(&o);
     assert!(o.status.success(), "{e}");
     assert!(e.contains("added a ground"), "--ground on adds it to any scene: {e}");
-    for (mode, want) in [("shadow-catcher", "not implemented"), ("bogus", "not a ground mode")] {
-        let o = render(&sky, &["--ground", mode], &d.join("c.png"));
-        let e = stderr(&o);
-        assert!(!o.status.success(), "--ground {mode} must be refused");
-        assert!(e.contains("--ground") && e.contains(want), "--ground {mode}: {e}");
-    }
+    let o = render(&sky, &["--ground", "bogus"], &d.join("c.png"));
+    let e = stderr(&o);
+    assert!(!o.status.success(), "--ground bogus must be refused");
+    assert!(e.contains("--ground") && e.contains("not a ground mode"), "--ground bogus: {e}");
+    // The shadow catcher is a ground like `on` (tests/shadow_catcher.rs checks what it shows).
+    let o = render(&sky, &["--ground", "shadow-catcher"], &d.join("d.png"));
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(e.contains("added a ground: an infinite shadow-catcher plane"), "{e}");
 }
 
 /// `[ground]` sets mode, height, albedo and size; bad values name the key.
@@ -114,7 +117,7 @@ fn ground_section_of_the_scene_file() {
     for (name, body, key) in [
         ("albedo.toml", "albedo = 1.5", "ground.albedo"),
         ("size.toml", "size_m = 0", "ground.size_m"),
-        ("mode.toml", "mode = \"shadow-catcher\"", "ground.mode"),
+        ("mode.toml", "mode = \"catcher\"", "ground.mode"),
         ("typo.toml", "albedoo = 0.5", "albedoo"),
     ] {
         let p = write(name, body);

@@ -1,7 +1,8 @@
 //! The mask automatic exposure is measured over: pixels whose camera ray hits a surface.
 //!
 //! Pixels that see the background, the sky or the sun disc are left out, so a bright sky
-//! (or a black void) does not set the exposure of the asset in front of it. The mask is
+//! (or a black void) does not set the exposure of the asset in front of it; so are pixels
+//! that see the shadow catcher (`--ground shadow-catcher`), which shows what is behind it. The mask is
 //! made for scenes that get the default look ([`super::DefaultLook`]: the default sky or an
 //! added ground); other scenes meter the whole frame as they always have, so their images
 //! do not change. One pinhole
@@ -13,7 +14,7 @@ use bevy_ecs::prelude::*;
 use glam::Vec2;
 use rayon::prelude::*;
 
-use super::components::{ActiveCamera, Geometry};
+use super::components::{ActiveCamera, Geometry, Materials};
 use super::pool::WorkerPool;
 use super::settings::RenderSettings;
 
@@ -31,6 +32,7 @@ pub fn exposure_mask_system(
     settings: Res<RenderSettings>,
     pool: Option<Res<WorkerPool>>,
     look: Option<Res<super::DefaultLook>>,
+    materials: Option<Res<Materials>>,
 ) {
     if look.is_none() {
         return;
@@ -40,11 +42,15 @@ pub fn exposure_mask_system(
     let mut cam = camera.0.clone();
     cam.lens = None;
     let g = &geometry.0;
+    let catcher = |hit: &crate::accel::SurfaceHit| {
+        materials.as_ref().is_some_and(|m| m.0.is_shadow_catcher(g.hit_material(hit)))
+    };
     let row = |y: u32| -> Vec<bool> {
         (0..w)
             .map(|x| {
                 let ray = cam.generate_ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), w, h);
-                g.intersect(&ray).is_some_and(|hit| hit.t.is_finite() && hit.t > 0.0)
+                g.intersect(&ray)
+                    .is_some_and(|hit| hit.t.is_finite() && hit.t > 0.0 && !catcher(&hit))
             })
             .collect()
     };

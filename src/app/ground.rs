@@ -5,7 +5,7 @@
 /// default sky's own ground albedo, so the sky's horizon and the disc agree.
 pub const DEFAULT_GROUND_ALBEDO: f32 = 0.3;
 
-/// Whether a ground is added (`--ground`, `[ground] mode`).
+/// Whether a ground is added (`--ground`, `[ground] mode`), and what it is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum GroundMode {
     /// Added exactly when the default sky is (bare assets).
@@ -15,6 +15,23 @@ pub enum GroundMode {
     On,
     /// Never added.
     Off,
+    /// Always added, as a shadow catcher (Cycles' "Shadow Catcher"): camera rays do not see
+    /// the ground itself, only the shadows the objects cast on it, over what lies behind it
+    /// (the environment or background); every other ray sees the diffuse ground. See
+    /// `integrator/catcher.rs` for the estimator.
+    ShadowCatcher,
+}
+
+impl GroundMode {
+    /// The spelling `--ground` and `[ground] mode` take.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::On => "on",
+            Self::Off => "off",
+            Self::ShadowCatcher => "shadow-catcher",
+        }
+    }
 }
 
 impl std::str::FromStr for GroundMode {
@@ -24,12 +41,10 @@ impl std::str::FromStr for GroundMode {
             "auto" => Ok(Self::Auto),
             "on" => Ok(Self::On),
             "off" => Ok(Self::Off),
-            "shadow-catcher" | "shadow_catcher" => {
-                Err("`shadow-catcher` is not implemented yet (a ground invisible to camera rays \
-                 that keeps only its shadows); use on or off"
-                    .into())
-            }
-            _ => Err(format!("`{s}` is not a ground mode (expected auto, on or off)")),
+            "shadow-catcher" | "shadow_catcher" => Ok(Self::ShadowCatcher),
+            _ => Err(format!(
+                "`{s}` is not a ground mode (expected auto, on, off or shadow-catcher)"
+            )),
         }
     }
 }

@@ -10,7 +10,8 @@
 //!   placed as the old default sun was (above, behind and a little right of the camera).
 //!   `--sky none` opts out (the asset is then lit by the default sun alone, on black).
 //! * The ground ([`GroundMode`]): `auto` (default) adds it exactly when the default sky is
-//!   added; `on` adds it to any scene; `off` never. It is a Lambertian surface (normal +Y)
+//!   added; `on` adds it to any scene; `off` never; `shadow-catcher` adds it to any scene
+//!   as a shadow catcher (the camera sees only the shadows on it). It is a Lambertian surface (normal +Y)
 //!   0.1 % of the asset's size below the bottom of its bounds, [`DEFAULT_GROUND_ALBEDO`] grey, infinite (a plane:
 //!   its horizon meets the sky's) unless a size is given (then a disc of that diameter
 //!   centred under the asset). The camera frames the asset, not the ground.
@@ -50,14 +51,18 @@ pub struct GroundPlacement {
     pub size_m: Option<f32>,
     /// Albedo, linear.
     pub albedo: f32,
+    /// The ground is a shadow catcher ([`GroundMode::ShadowCatcher`]).
+    pub shadow_catcher: bool,
 }
 
 impl GroundPlacement {
-    /// "an infinite grey plane" or "a grey disc N m across".
+    /// "an infinite grey plane" or "a grey disc N m across" ("shadow-catcher" for grey when
+    /// it is one).
     pub fn describe_shape(&self) -> String {
+        let kind = if self.shadow_catcher { "shadow-catcher" } else { "grey" };
         match self.size_m {
-            None => "an infinite grey plane".into(),
-            Some(d) => format!("a grey disc {} m across", crate::scene::round_sig(d, 3)),
+            None => format!("an infinite {kind} plane"),
+            Some(d) => format!("a {kind} disc {} m across", crate::scene::round_sig(d, 3)),
         }
     }
 }
@@ -76,7 +81,7 @@ pub fn apply_default_look(world: &mut World) {
         && world.get_resource::<Background>().is_none()
         && !lit_by_plain_emission(world);
     let add_ground = match ground.mode {
-        GroundMode::On => true,
+        GroundMode::On | GroundMode::ShadowCatcher => true,
         GroundMode::Off => false,
         GroundMode::Auto => bare,
     };
@@ -108,13 +113,23 @@ pub fn apply_default_look(world: &mut World) {
             height_m: ground.height_m.unwrap_or(lo.y - 1e-3 * (hi - lo).max_element()),
             size_m: ground.size_m,
             albedo: ground.albedo,
+            shadow_catcher: ground.mode == GroundMode::ShadowCatcher,
         };
-        spawn_ground(world, placement, 0.5 * (lo + hi));
+        let material = spawn_ground(world, placement, 0.5 * (lo + hi));
+        if placement.shadow_catcher {
+            world.insert_resource(ShadowCatcherMaterial(material));
+        }
         notes.push(format!(
-            "{GROUND_NOTE}{} (albedo {}) at height {} m (--ground off removes it)",
+            "{GROUND_NOTE}{} (albedo {}) at height {} m (--ground off removes it){}",
             placement.describe_shape(),
             placement.albedo,
-            crate::scene::round_sig(placement.height_m, 4)
+            crate::scene::round_sig(placement.height_m, 4),
+            if placement.shadow_catcher && look.sky {
+                "; the default sky is black below the horizon, so the catcher's pixels are \
+                 black (its shadows show over an environment map or a --background)"
+            } else {
+                ""
+            }
         ));
         look.ground = Some(placement);
     }
@@ -169,8 +184,26 @@ pub fn withdraw_default_look(world: &mut World) {
     world.insert_resource(Geometry(geometry));
 }
 
-/// A Lambertian plane or disc (normal +Y) with its own material, centred under `centre`.
-fn spawn_ground(world: &mut World, g: GroundPlacement, centre: Vec3) {
+/// The material of the shadow-catcher ground the Build stage's default-look system added.
+#[derive(Resource, Clone, Copy, Debug)]
+struct ShadowCatcherMaterial(u32);
+
+/// Build (Lights, after the material table is built): mark the shadow-catcher ground's
+/// material in the table, so the integrator treats camera hits on it as the catcher
+/// (`--ground shadow-catcher`).
+pub fn mark_shadow_catcher(world: &mut World) {
+    let Some(ShadowCatcherMaterial(id)) = world.get_resource::<ShadowCatcherMaterial>().copied()
+    else {
+        return;
+    };
+    if let Some(mut m) = world.get_resource_mut::<Materials>() {
+        m.0.set_shadow_catcher(Some(id));
+    }
+}
+
+/// A Lambertian plane or disc (normal +Y) with its own material, centred under `centre`;
+/// returns the material's index.
+fn spawn_ground(world: &mut World, g: GroundPlacement, centre: Vec3) -> u32 {
     let mut mats = world.get_resource_or_insert_with(SceneMaterials::default);
     let material = mats.materials.len() as u32;
     mats.materials.push(Material {
@@ -194,6 +227,7 @@ fn spawn_ground(world: &mut World, g: GroundPlacement, centre: Vec3) {
         name: "ground".into(),
     };
     world.spawn((Shape(shape), Name::new("ground"), GroundMarker));
+    material
 }
 
 /// True when some surface emits without an emission texture (it lights the scene).

@@ -160,6 +160,7 @@ impl Renderer {
                 .before(systems::build_media_system),
         );
         schedules.add_systems(Build, systems::build_lights.in_set(BuildSystems::Lights));
+        schedules.add_systems(Build, look::mark_shadow_catcher.in_set(BuildSystems::Lights));
         schedules.add_systems(Build, systems::finish_build.in_set(BuildSystems::Finish));
         schedules.add_systems(Render, systems::trace_pass.in_set(RenderSystems::Trace));
         schedules.add_systems(Develop, systems::resolve_film.in_set(DevelopSystems::Resolve));

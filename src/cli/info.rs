@@ -203,6 +203,9 @@ fn print_defaults(w: &bevy_ecs::world::World) {
         brume::app::GroundMode::Auto => "auto, only under the default sky",
         brume::app::GroundMode::On => "on",
         brume::app::GroundMode::Off => "off",
+        brume::app::GroundMode::ShadowCatcher => {
+            "shadow-catcher (the camera sees only the shadows on it, over what is behind it)"
+        }
     };
     match look.and_then(|l| l.ground) {
         Some(g) => println!(

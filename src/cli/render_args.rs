@@ -71,8 +71,9 @@ pub struct RenderArgs {
     #[arg(long = "exposure-abs", allow_hyphen_values = true, conflicts_with = "exposure")]
     pub exposure_abs: Option<f32>,
     /// A ground under the asset: `auto` (default: only when the default daylight sky is
-    /// added, i.e. the scene has no light and no sky), `on` (always) or `off`. Its height,
-    /// albedo and size are in the scene file's `[ground]`.
+    /// added, i.e. the scene has no light and no sky), `on` (always), `off`, or
+    /// `shadow-catcher` (always, seen by the camera only through the shadows on it, over
+    /// what is behind it). Its height, albedo and size are in the scene file's `[ground]`.
     #[arg(long)]
     pub ground: Option<String>,
     /// Add fog to the scene: comma-separated key=value pairs, e.g. `visibility=300m`,

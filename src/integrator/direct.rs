@@ -113,16 +113,8 @@ pub(super) fn sample_direct<const MEDIA: bool>(
         return SampledSpectrum::ZERO;
     }
     let shadow = match (scatter, ls.target) {
-        (Scatter::Surface { ng, p_error, .. }, ShadowTarget::Infinite) => {
-            let mut r = spawn_ray(p, p_error, ng, ls.wi);
-            r.t_max = f32::INFINITY;
-            r
-        }
-        (Scatter::Surface { ng, p_error, .. }, ShadowTarget::Point(q)) => {
-            spawn_ray_to(p, p_error, ng, q)
-        }
-        (Scatter::Surface { ng, p_error, .. }, ShadowTarget::Surface { p: q, p_error: qe, n }) => {
-            spawn_ray_between(p, p_error, ng, q, qe, n)
+        (Scatter::Surface { ng, p_error, .. }, target) => {
+            surface_shadow_ray(p, p_error, ng, ls.wi, target)
         }
         (Scatter::Volume { .. }, ShadowTarget::Infinite) => Ray::new(p, ls.wi),
         (Scatter::Volume { .. }, ShadowTarget::Point(q)) => spawn_ray_to(p, Vec3::ZERO, ls.wi, q),
@@ -177,13 +169,36 @@ pub(super) fn sample_direct<const MEDIA: bool>(
     f_hat * tr * ls.li * (weight / denom)
 }
 
+/// The shadow ray from a surface point `p` (with its error bound and geometric normal
+/// `ng`) towards a light sample in unit direction `wi` ending at `target`.
+#[inline]
+pub(super) fn surface_shadow_ray(
+    p: Vec3,
+    p_error: Vec3,
+    ng: Vec3,
+    wi: Vec3,
+    target: ShadowTarget,
+) -> Ray {
+    match target {
+        ShadowTarget::Infinite => {
+            let mut r = spawn_ray(p, p_error, ng, wi);
+            r.t_max = f32::INFINITY;
+            r
+        }
+        ShadowTarget::Point(q) => spawn_ray_to(p, p_error, ng, q),
+        ShadowTarget::Surface { p: q, p_error: qe, n } => {
+            spawn_ray_between(p, p_error, ng, q, qe, n)
+        }
+    }
+}
+
 /// Fraction of light that reaches the end of a shadow ray past the surfaces on it, in
 /// [0, 1]: 0 when an opaque surface blocks it, else the product of what each see-through
 /// surface lets pass (culled back faces and alpha-masked texels 1, alpha blending 1 − α;
 /// see [`crate::material::MaterialTable::shadow_pass`]). Scenes without see-through
 /// materials take the plain any-hit test.
 #[inline]
-fn shadow_visibility(scene: &SceneView<'_>, ray: &Ray) -> f32 {
+pub(super) fn shadow_visibility(scene: &SceneView<'_>, ray: &Ray) -> f32 {
     if !scene.materials.any_see_through() {
         return if scene.geometry.unoccluded(ray) { 1.0 } else { 0.0 };
     }

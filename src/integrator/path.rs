@@ -18,6 +18,7 @@
 //! The seed paper's budget `max_volume_events` (N) bounds the volume scattering events
 //! between two surface events: N = 0 renders attenuation only, N = 1 single scattering.
 
+use super::catcher::shadow_ratio;
 use super::direct::{Scatter, equiangular_direct, same_side_consistent, sample_direct};
 pub use super::tracer::{LAMP_GUIDE_SHARE, PathSettings, PathStats, SceneView};
 use super::tracer::{PathState, Tracer};
@@ -168,6 +169,17 @@ pub fn li<const MEDIA: bool>(
         };
         let sg = scene.geometry.surface(&hit);
         let wo = -ray.d;
+        if st.depth == 0 && scene.materials.is_shadow_catcher(sg.material) {
+            // The camera does not see the shadow catcher, only the shadows on it over what
+            // lies behind it (`catcher.rs`).
+            st.beta *= shadow_ratio(&mut t, &sg, wo);
+            pass_through += 1;
+            if pass_through > MAX_PASS_THROUGH || st.beta.is_black() {
+                break;
+            }
+            ray = spawn_ray(sg.p, sg.p_error, sg.ng, ray.d);
+            continue;
+        }
         let sp = match scene.materials.shade(&sg, wo, lambda, t.sampler.next_1d()) {
             SurfaceResponse::PassThrough => {
                 pass_through += 1;

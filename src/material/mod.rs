@@ -42,6 +42,9 @@ pub struct MaterialTable {
     /// Some material lets shadow rays through part of its surface (see
     /// [`MaterialTable::shadow_pass`]).
     any_see_through: bool,
+    /// The material of the shadow-catcher ground, if any (see
+    /// [`MaterialTable::set_shadow_catcher`]).
+    shadow_catcher: Option<u32>,
 }
 
 /// The hit-independent spectra of one material.
@@ -127,7 +130,28 @@ impl MaterialTable {
             .map(albedo_tables_needed)
             .fold((false, false), |(g, d), (g1, d1)| (g || g1, d || d1));
         crate::bsdf::prepare_albedo_tables(ggx, dielectric);
-        Self { materials, textures, emissive_units: units, prepared, any_see_through }
+        Self {
+            materials,
+            textures,
+            emissive_units: units,
+            prepared,
+            any_see_through,
+            shadow_catcher: None,
+        }
+    }
+
+    /// Mark material `id` as the shadow catcher's (`--ground shadow-catcher`): camera rays
+    /// that hit a surface of it see what is behind it darkened by the shadows on it; every
+    /// other ray sees it as the material it is. `None` (the default) unmarks it.
+    pub fn set_shadow_catcher(&mut self, id: Option<u32>) {
+        self.shadow_catcher = id;
+    }
+
+    /// True when material `id` is the shadow catcher's (see
+    /// [`MaterialTable::set_shadow_catcher`]).
+    #[inline]
+    pub fn is_shadow_catcher(&self, id: u32) -> bool {
+        self.shadow_catcher == Some(id)
     }
 
     /// The material `id` (clamped to the table).

@@ -8,7 +8,7 @@ use serde::Deserialize;
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GroundSection {
-    /// `"auto"`, `"on"` or `"off"` (`"shadow-catcher"` is not implemented yet).
+    /// `"auto"`, `"on"`, `"off"` or `"shadow-catcher"` (also spelt `"shadow_catcher"`).
     pub mode: Option<String>,
     /// Height of the ground plane (world Y), m, finite.
     pub height_m: Option<f32>,
@@ -19,7 +19,7 @@ pub struct GroundSection {
 }
 
 /// The ground modes `mode` accepts.
-pub const GROUND_MODES: [&str; 3] = ["auto", "on", "off"];
+pub const GROUND_MODES: [&str; 5] = ["auto", "on", "off", "shadow-catcher", "shadow_catcher"];
 
 /// Range checks on `[ground]`.
 pub(super) fn validate_ground(g: &GroundSection) -> Result<(), K> {
@@ -27,16 +27,10 @@ pub(super) fn validate_ground(g: &GroundSection) -> Result<(), K> {
         |key: &str, message: String| K::InvalidValue { key: format!("ground.{key}"), message };
     if let Some(m) = &g.mode {
         let lower = m.trim().to_ascii_lowercase();
-        if lower == "shadow-catcher" || lower == "shadow_catcher" {
-            return Err(bad(
-                "mode",
-                "`shadow-catcher` is not implemented yet; use on or off".into(),
-            ));
-        }
         if !GROUND_MODES.contains(&lower.as_str()) {
             return Err(bad(
                 "mode",
-                format!("`{m}` is not a ground mode (expected auto, on or off)"),
+                format!("`{m}` is not a ground mode (expected auto, on, off or shadow-catcher)"),
             ));
         }
     }
