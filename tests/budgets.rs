@@ -152,10 +152,11 @@ fn target_error_stops_when_reached_and_the_estimate_is_honest() {
         .unwrap_or(f64::NAN);
     let ratio = stats.error_estimate / actual;
     eprintln!("estimate {} actual {actual} ratio {ratio}", stats.error_estimate);
-    // Stated factor: the estimate is within ×/÷ 1.5 of the actual error. It is built from
-    // per-sample variance, which for Owen-scrambled Sobol points can only over-estimate the
-    // error of the mean (measured ≈ 1.05–1.1× on this room), and 256 pixels give the actual
-    // error a relative spread of ≈ 6 %.
+    // Stated factor: the estimate is within ×/÷ 1.5 of the actual error. It is the
+    // split-half estimate (`Pixel::mean_y_split_variance`), which errs high where the
+    // Owen-scrambled halves' errors are negatively correlated (measured 1.00× on this room;
+    // the per-sample variance before it gave 1.05–1.1×); 256 pixels give the actual error,
+    // and the estimate (one squared difference per pixel), a relative spread of ≈ 6 % each.
     assert!(
         (1.0 / 1.5..=1.5).contains(&ratio),
         "estimate {} vs actual {actual}",

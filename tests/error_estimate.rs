@@ -19,8 +19,6 @@ struct Row {
     estimate: f64,
     measured: f64,
     old_estimate: f64,
-    /// Largest estimate / measured allowed (the smallest is always 1/RATIO).
-    over: f64,
 }
 
 fn film_of(scene: &Path, sky: Option<&str>, seed: u64, spp: u32, w: u32, h: u32) -> Film {
@@ -53,7 +51,7 @@ fn validate(name: &str, scene: &Path, sky: Option<&str>, spp: u32) -> Row {
     let measured = measured_relative_error(w, &y(&a), &y(&b)).unwrap_or(f64::NAN);
     let estimate = (a.relative_error_estimate() * b.relative_error_estimate()).sqrt();
     let old_estimate = rms_over_mean_error(&a);
-    Row { name: format!("{name} ({spp} spp)"), estimate, measured, old_estimate, over: RATIO }
+    Row { name: format!("{name} ({spp} spp)"), estimate, measured, old_estimate }
 }
 
 fn check(rows: &[Row]) {
@@ -72,12 +70,11 @@ fn check(rows: &[Row]) {
     for r in rows {
         let q = r.estimate / r.measured;
         assert!(
-            q.is_finite() && (1.0 / RATIO..=r.over).contains(&q),
-            "{}: estimate {} vs measured {} (ratio {q:.3}) outside [1/{RATIO}, {}]",
+            q.is_finite() && (1.0 / RATIO..=RATIO).contains(&q),
+            "{}: estimate {} vs measured {} (ratio {q:.3}) outside [1/{RATIO}, {RATIO}]",
             r.name,
             r.estimate,
             r.measured,
-            r.over
         );
     }
 }
@@ -105,20 +102,16 @@ fn estimate_matches_measured_error_on_the_shipped_scenes() {
 fn estimate_matches_measured_error_on_shared_assets() {
     let s = shared();
     let gltf = |n: &str| s.join(format!("assets/gltf/{n}/glTF-Binary/{n}.glb"));
+    let helmet = gltf("DamagedHelmet");
     let rows = vec![
-        Row {
-            // The helmet's smooth, sky-lit metal is where Owen-scrambled Sobol points beat
-            // independent samples most: the estimate (independent samples) errs on the safe
-            // side by 1.6× at 16 spp and 1.9× at 64 spp. Allowed up to 2.2× over, never
-            // under by more than 1.5×; README "Time and error budgets" says so.
-            over: 2.2,
-            ..validate(
-                "DamagedHelmet --sky hosek-wilkie",
-                &gltf("DamagedHelmet"),
-                Some("hosek-wilkie"),
-                64,
-            )
-        },
+        // The helmet's smooth, sky-lit metal is where Owen-scrambled Sobol points beat
+        // independent samples most: the per-sample-variance estimate erred high by 1.6× at
+        // 16 spp and 1.94× at 64 spp, growing with n. The split-half estimate
+        // (`Pixel::mean_y_split_variance`) errs high by a factor that does not grow with n,
+        // so the helmet is held to the same ×/÷ 1.5 at 16, 64 and 256 spp.
+        validate("DamagedHelmet --sky hosek-wilkie", &helmet, Some("hosek-wilkie"), 16),
+        validate("DamagedHelmet --sky hosek-wilkie", &helmet, Some("hosek-wilkie"), 64),
+        validate("DamagedHelmet --sky hosek-wilkie", &helmet, Some("hosek-wilkie"), 256),
         validate("GlassHurricaneCandleHolder", &gltf("GlassHurricaneCandleHolder"), None, 64),
         validate(
             "CornellBox-Original",
@@ -149,7 +142,9 @@ fn target_error_stops_on_the_helmet_under_a_sky() {
     let stats = r.run().expect("render");
     println!("stopped at {} spp, estimate {:.4}", stats.samples_per_pixel, stats.error_estimate);
     assert_eq!(stats.stop, StopReason::TargetError, "{stats:?}");
-    // 32 spp measured; the previous estimate (2.5 at 16 spp) needed thousands. 1024 is a
-    // loose cap that only an estimate ruled by a few pixels again would exceed.
+    // 16 spp measured with the split-half estimate (32 with the per-sample variance, which
+    // over-estimated the helmet's error 1.6–1.9×); the RMS/mean estimate before it (2.5 at
+    // 16 spp) needed thousands. 1024 is a loose cap that only an estimate ruled by a few
+    // pixels again would exceed.
     assert!(stats.samples_per_pixel <= 1024, "took {} spp", stats.samples_per_pixel);
 }

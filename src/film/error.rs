@@ -3,7 +3,7 @@
 //! # Definition
 //!
 //! For pixel p with mean luminance `m_p` and estimated variance of that mean `v_p`
-//! ([`Pixel::mean_y_variance`]):
+//! ([`Pixel::mean_y_split_variance`], the split-half estimate):
 //!
 //! ```text
 //! E² = mean over lit pixels of  min(t_p, t₉₉),   t_p = v_p / (b_p² + k²)
@@ -33,10 +33,22 @@
 //! `sqrt(mean v_p) / mean m_p` ([`rms_over_mean_error`]), let a few sun-disc pixels decide
 //! it: 96 for a clean sky, 29 for a glass candle holder.
 //!
-//! The estimate treats a pixel's samples as independent. For brume's Owen-scrambled Sobol
-//! points the error of the mean is lower than that on smooth integrands, so the estimate
-//! errs on the safe side, most on smooth, well-lit regions (README, "Time and error
-//! budgets", has the measured table).
+//! # Why split halves, not the per-sample variance
+//!
+//! brume's samples are Owen-scrambled Sobol points, not independent ones: on smooth
+//! integrands the error of their mean falls faster than 1/√n. The per-sample variance
+//! `s²/n` ([`Pixel::mean_y_variance`]) assumes independence and so over-estimates the error
+//! by a factor that grows with n: 1.6× at 16 spp and 1.9× at 64 spp on DamagedHelmet
+//! under a sky, whose smooth, sky-lit metal is where stratification pays most. The split-half
+//! estimate compares the means of the two halves of the last power-of-two prefix of each
+//! pixel's samples; each half is an aligned block of the sequence, a randomised net, so the
+//! difference of the halves shrinks with the stratification as the mean's error does. It
+//! still errs high where the halves' errors are negatively correlated (see
+//! [`Pixel::mean_y_split_variance`]), by a factor that does not grow with n. Its memory
+//! cost: 24 bytes per pixel (two partial sums and a count), on top of the 48 of a
+//! [`Pixel`]. Each pixel's term is one squared difference, very noisy alone (χ², 1 degree of
+//! freedom) but averaged over the image; the measurement from two renders below has the same
+//! per-pixel spread. The measured table is in `tests/error_estimate.rs`.
 //!
 //! [`measured_relative_error`] is the same quantity measured from two renders with
 //! independent seeds (`(A_p − B_p)²/2` is an unbiased estimate of `v_p`), and
@@ -72,7 +84,7 @@ pub fn relative_error_estimate(film: &Film) -> f64 {
     let mut v = Vec::with_capacity(pixels.len());
     let mut lit = Vec::with_capacity(pixels.len());
     for p in pixels {
-        let Some(var) = p.mean_y_variance() else { return f64::INFINITY };
+        let Some(var) = p.mean_y_split_variance() else { return f64::INFINITY };
         m.push(p.mean_y());
         v.push(var);
         lit.push(is_lit(p));
@@ -164,7 +176,7 @@ pub fn relative_error_terms(film: &Film) -> Option<Vec<f64>> {
     let mut v = Vec::with_capacity(pixels.len());
     let mut lit = Vec::with_capacity(pixels.len());
     for p in pixels {
-        v.push(p.mean_y_variance()?);
+        v.push(p.mean_y_split_variance()?);
         m.push(p.mean_y());
         lit.push(is_lit(p));
     }
@@ -247,35 +259,46 @@ mod tests {
 
     #[test]
     fn closed_form_on_a_uniform_image() {
-        // Every pixel: Y ∈ {1, 3}, n = 4 → m = 2, v = 1/3; the key k = 2 and every block
-        // mean b = 2. E² = (1/3) / (4 + 4) = 1/24.
-        let f = film(4, |_| vec![1.0, 3.0, 1.0, 3.0]);
+        // Every pixel: Y = 1, 1, 3, 3 → halves' means 1 and 3, v = (1 − 3)²/4 = 1, m = 2;
+        // the key k = 2 and every block mean b = 2. E² = 1 / (4 + 4) = 1/8.
+        let f = film(4, |_| vec![1.0, 1.0, 3.0, 3.0]);
         let e = relative_error_estimate(&f);
         // f64 sums of small integers: exact up to round-off (1e-12).
-        assert!((e - (1.0f64 / 24.0).sqrt()).abs() < 1e-12, "E = {e}, want sqrt(1/24)");
+        assert!((e - (1.0f64 / 8.0).sqrt()).abs() < 1e-12, "E = {e}, want sqrt(1/8)");
+        // Two more samples: the halves are still those of the first 4 (P = 4), carried to
+        // n = 6 at the Monte Carlo rate: v = 1 · 4/6, m = 2, E² = (2/3) / 8 = 1/12.
+        let f = film(4, |_| vec![1.0, 1.0, 3.0, 3.0, 2.0, 2.0]);
+        let e = relative_error_estimate(&f);
+        assert!((e - (1.0f64 / 12.0).sqrt()).abs() < 1e-12, "E = {e}, want sqrt(1/12)");
+    }
+
+    #[test]
+    fn stratified_halves_have_no_error_the_per_sample_variance_would_see() {
+        // Y = 1, 3, 1, 3: both halves are {1, 3}, as two strata of a net would be, so their
+        // means agree and the split-half error is 0, where s²/n = 1/3 assumes independence.
+        let f = film(4, |_| vec![1.0, 3.0, 1.0, 3.0]);
+        assert_eq!(relative_error_estimate(&f), 0.0, "equal halves");
+        let v = f.pixels()[0].mean_y_variance().unwrap_or(f64::NAN);
+        assert!((v - 1.0 / 3.0).abs() < 1e-12, "per-sample variance of the mean {v}");
     }
 
     #[test]
     fn a_few_very_bright_noisy_pixels_cannot_dominate() {
-        // 999 pixels with a 10 % per-sample relative noise, one "sun" pixel 10⁸ times
-        // brighter with 100 % noise. The old RMS/mean estimate follows the sun pixel (≫ 1);
-        // the keyed estimate stays near the typical pixels' error.
-        let f =
-            film(
-                1000,
-                |i| {
-                    if i == 0 { vec![0.0, 2e8, 0.0, 2e8] } else { vec![0.9, 1.1, 0.9, 1.1] }
-                },
-            );
+        // 999 pixels with a 10 % relative difference between their halves, one "sun"
+        // pixel 10⁸ times brighter with a 100 % one. The old RMS/mean estimate follows the
+        // sun pixel (≫ 1); the keyed estimate stays near the typical pixels' error.
+        let f = film(1000, |i| {
+            if i == 0 { vec![0.0, 0.0, 2e8, 2e8] } else { vec![0.9, 0.9, 1.1, 1.1] }
+        });
         let old = rms_over_mean_error(&f);
         let new = relative_error_estimate(&f);
-        // Typical pixels: v = s²/n = (0.04/3)/4 = 1/300, k ≈ 1 → terms ≈ 1/600. The sun's
+        // Typical pixels: v = 0.2²/4 = 0.01, k ≈ 1 → terms ≈ 0.01/2 = 0.005. The sun's
         // block (pixels 0..8 of the single row) has b ≈ 1.25e7: its 7 other pixels add ~0,
-        // and the sun's own term v_sun / b² ≈ 21 is the largest, above the 99th percentile
-        // (a typical 1/600), so it is winsorised to 1/600. E ≈ sqrt(993/1000 / 600) ≈ 0.041;
-        // 0.05 allows for k ≠ 1 (1.9 %) and is far below what the sun would give unclamped
-        // (sqrt(21/1000) ≈ 0.15).
-        assert!(new < 0.05, "keyed estimate {new} is ruled by the bright pixel");
+        // and the sun's own term v_sun / b² = 1e16 / 1.56e14 ≈ 64 is the largest, above the
+        // 99th percentile (a typical 0.005), so it is winsorised to 0.005. E ≈
+        // sqrt(0.005) ≈ 0.071; 0.08 allows for k ≠ 1 (k = e^(ln 1e8 / 1000) ≈ 1.019) and is
+        // far below what the sun would give unclamped (sqrt(64/1000) ≈ 0.25).
+        assert!(new < 0.08, "keyed estimate {new} is ruled by the bright pixel");
         // The old estimate is sqrt(v_sun/1000)/(m_sun/1000) ≈ 18: far above 1.
         assert!(old > 10.0, "old estimate {old}: the test scene must show the old problem");
     }
@@ -284,8 +307,8 @@ mod tests {
     fn empty_background_does_not_dilute() {
         // Half the pixels never receive light: the estimate is that of the lit half alone
         // (block means are over lit pixels, so the dark half does not lower them either).
-        let lit = film(2, |_| vec![1.0, 3.0, 1.0, 3.0]);
-        let half = film(4, |i| if i < 2 { vec![1.0, 3.0, 1.0, 3.0] } else { vec![0.0; 4] });
+        let lit = film(2, |_| vec![1.0, 1.0, 3.0, 3.0]);
+        let half = film(4, |i| if i < 2 { vec![1.0, 1.0, 3.0, 3.0] } else { vec![0.0; 4] });
         let (a, b) = (relative_error_estimate(&lit), relative_error_estimate(&half));
         // Same lit pixels, same formula: equal up to f64 round-off.
         assert!((a - b).abs() < 1e-12, "lit-only {a} vs with black background {b}");
@@ -304,12 +327,13 @@ mod tests {
     fn measured_matches_estimate_in_expectation() {
         // Two "renders" of a pixel whose one-render variance is exactly v: a = m + d,
         // b = m − d gives (a − b)²/2 = 2d²; with d² = v/2 that is v, and the mean is m.
-        let (m, v) = (2.0f64, 1.0f64 / 3.0);
+        let (m, v) = (2.0f64, 1.0f64);
         let d = (v / 2.0).sqrt();
         let a = vec![m + d; 4];
         let b = vec![m - d; 4];
         let measured = measured_relative_error(4, &a, &b).unwrap_or(f64::NAN);
-        let est = relative_error_estimate(&film(4, |_| vec![1.0, 3.0, 1.0, 3.0]));
+        // Split-half variance of Y = 1, 1, 3, 3: (1 − 3)²/4 = 1 = v, mean 2 = m.
+        let est = relative_error_estimate(&film(4, |_| vec![1.0, 1.0, 3.0, 3.0]));
         // Same (m, v) per pixel and k = m in both: equal up to round-off.
         assert!((measured - est).abs() < 1e-12, "measured {measured} vs estimate {est}");
     }

@@ -32,6 +32,12 @@ pub struct Pixel {
     n: u64,
     /// Rejected samples.
     bad: u64,
+    /// Σ Y over the first `split_n / 2` and over the first `split_n` samples: the two
+    /// halves of the last power-of-two prefix, for [`Pixel::mean_y_split_variance`].
+    split_y: [f64; 2],
+    /// Samples in the last power-of-two prefix (the largest power of two ≤ n; 0 before the
+    /// first sample; for merged pixels, the sum over the merged ones).
+    split_n: u64,
 }
 
 impl Pixel {
@@ -44,14 +50,18 @@ impl Pixel {
         let max_abs = xyz.abs().max_element();
         if !xyz.is_finite() || xyz.min_element() < -NEGATIVE_TOLERANCE * max_abs {
             self.bad += 1;
-            return;
+        } else {
+            let xyz = xyz.max(Vec3::ZERO);
+            let y = xyz.y as f64;
+            self.sum_xyz[0] += xyz.x as f64;
+            self.sum_xyz[1] += y;
+            self.sum_xyz[2] += xyz.z as f64;
+            self.sum_y2 += y * y;
         }
-        let xyz = xyz.max(Vec3::ZERO);
-        let y = xyz.y as f64;
-        self.sum_xyz[0] += xyz.x as f64;
-        self.sum_xyz[1] += y;
-        self.sum_xyz[2] += xyz.z as f64;
-        self.sum_y2 += y * y;
+        if self.n.is_power_of_two() {
+            self.split_y = [self.split_y[1], self.sum_xyz[1]];
+            self.split_n = self.n;
+        }
     }
 
     /// Add all of `other`'s sums and counts (for merging films rendered separately).
@@ -63,6 +73,9 @@ impl Pixel {
         self.sum_y2 += other.sum_y2;
         self.n += other.n;
         self.bad += other.bad;
+        self.split_y[0] += other.split_y[0];
+        self.split_y[1] += other.split_y[1];
+        self.split_n += other.split_n;
     }
 
     /// Samples drawn, including rejected ones.
@@ -120,6 +133,33 @@ impl Pixel {
         let mean = self.sum_xyz[1] / n;
         let s2 = ((self.sum_y2 - n * mean * mean) / (n - 1.0)).max(0.0);
         Some(s2 / n)
+    }
+}
+
+impl Pixel {
+    /// Split-half estimate of Var[Ȳ], the variance of the pixel's mean luminance, that
+    /// does not assume the samples independent: with `P` the largest power of two ≤ n
+    /// and `Ā`, `B̄` the mean luminances of samples `0..P/2` and `P/2..P` (each an aligned
+    /// block of the sampler's Owen-scrambled Sobol sequence, so each a randomised net),
+    /// `(Ā − B̄)²/4 · P/n`: `(Ā − B̄)²/4` estimates the variance of the P-sample mean, and
+    /// `P/n` carries it to n samples at the Monte Carlo rate. `None` for n < 2 (or `P` < 2).
+    ///
+    /// Unlike [`Pixel::mean_y_variance`] it sees the variance reduction of stratified
+    /// points: both halves are nets, so their difference shrinks as fast as the mean's
+    /// error does. It errs high by `V(P/2)/V(P) − 1` where the halves' errors are
+    /// negatively correlated (`2^α − 1` for an error variance falling as `P^−α`: 1 for
+    /// independent samples, 1.8 at α = 1.5), less than the per-sample variance's `n^(α−1)`.
+    /// Its own spread is that of one squared difference (χ² with 1 degree of freedom): use
+    /// it averaged over many pixels (see [`super::error`]).
+    #[inline]
+    pub fn mean_y_split_variance(&self) -> Option<f64> {
+        if self.split_n < 2 || self.n < self.split_n {
+            return None;
+        }
+        let half = 0.5 * self.split_n as f64;
+        let a = self.split_y[0] / half;
+        let b = (self.split_y[1] - self.split_y[0]) / half;
+        Some(0.25 * (a - b) * (a - b) * self.split_n as f64 / self.n as f64)
     }
 }
 
@@ -253,20 +293,23 @@ mod tests {
 
     #[test]
     fn variance_and_relative_error_match_closed_form() {
-        // Each pixel gets Y ∈ {1, 3} alternately, n = 4: Ȳ = 2, s² = 4/3, Var[Ȳ] = 1/3.
+        // Each pixel gets Y = 1, 1, 3, 3, n = 4: Ȳ = 2, s² = 4/3, Var[Ȳ] = 1/3; split
+        // halves' means 1 and 3: split-half variance (1 − 3)²/4 = 1.
         let mut f = Film::new(2, 2);
         for p in f.pixels_mut() {
             for k in 0..4 {
-                let y = if k % 2 == 0 { 1.0 } else { 3.0 };
+                let y = if k < 2 { 1.0 } else { 3.0 };
                 p.add_sample(Vec3::new(y, y, y));
             }
         }
         let v = f.pixels()[0].mean_y_variance();
         // f64 sums of small integers: exact up to 1e-12.
         assert!(v.is_some_and(|v| (v - 1.0 / 3.0).abs() < 1e-12), "Var[Ȳ] = {v:?}, want 1/3");
+        let vs = f.pixels()[0].mean_y_split_variance();
+        assert!(vs.is_some_and(|v| (v - 1.0).abs() < 1e-12), "split-half {vs:?}, want 1");
         let rel = f.relative_error_estimate();
-        // Every pixel has m = 2 = the key k: E² = (1/3) / (2² + 2²).
-        let want = (1.0f64 / 24.0).sqrt();
+        // Every pixel has m = 2 = the key k: E² = 1 / (2² + 2²).
+        let want = (1.0f64 / 8.0).sqrt();
         assert!((rel - want).abs() < 1e-12, "relative error {rel}, want {want}");
         assert_eq!(Film::new(1, 1).relative_error_estimate(), f64::INFINITY, "no samples → ∞");
     }
