@@ -119,13 +119,56 @@ fn the_umbra_of_a_disc_has_the_closed_form_fraction() {
     let (mean, se) = mean_and_se(&luminances(&patch));
     let want = 0.25 * B as f64;
     // Noise: 4 standard errors of the patch mean (pixels are independent). Bias: the ratio
-    // of sums over CATCHER_LIGHT_SAMPLES = 4 light samples is biased in a partial shadow;
-    // 3 % of the value allows for it (measured: see the assertion message).
-    let tol = 4.0 * se + 0.03 * want;
+    // of sums over CATCHER_LIGHT_SAMPLES = 16 light samples is biased in a partial shadow:
+    // measured −0.2 % here (0.2494 ± 0.0005), −1.2 % in a model of this scene
+    // (`catcher.rs`); 2 % allows for it, while K = 4's −9 % (0.228) or any visibility bug
+    // fails.
+    let tol = 4.0 * se + 0.02 * want;
+    eprintln!("umbra {mean:.4} ± {se:.4}, closed form {want:.4}");
     assert!(
         (mean - want).abs() < tol,
         "umbra luminance {mean:.4} ± {se:.4}, closed form {want:.4} (tolerance {tol:.4})"
     );
+}
+
+/// Every ray but the camera's sees the catcher as the diffuse ground it is: the disc's
+/// underside, lit only by what the ground bounces up (and by the background from below
+/// without a ground), is bit-identical with the catcher and with `--ground on` (the paths
+/// that start on the disc never meet the catcher first), and differs without a ground.
+#[test]
+fn other_rays_see_the_catcher_as_the_ground() {
+    let underside = |mode: GroundMode| {
+        let mut settings =
+            RenderSettings { width: W, height: H, spp: 16, seed: 5, ..Default::default() };
+        settings.ground.mode = mode;
+        settings.ground.height_m = Some(0.0);
+        // The centre ray passes under the rim (y 0.37 at z = 0.5) and meets the underside
+        // at z = −0.3; the centre 4×4 pixels all see the underside.
+        let cam =
+            Camera::look_at(Vec3::new(0.0, 0.2, 1.5), Vec3::new(0.0, 0.45, 0.0), Vec3::Y, 0.2);
+        let img = TestRender::new(settings)
+            .camera(cam)
+            .background(Vec3::splat(B))
+            .run(scene_with(true))
+            .film_linear;
+        (H / 2 - 2..H / 2 + 2)
+            .flat_map(|y| (W / 2 - 2..W / 2 + 2).map(move |x| (y * W + x) as usize))
+            .map(|i| img[i])
+            .collect::<Vec<Vec3>>()
+    };
+    let (on, catcher, off) = (
+        underside(GroundMode::On),
+        underside(GroundMode::ShadowCatcher),
+        underside(GroundMode::Off),
+    );
+    assert_eq!(catcher, on, "the disc's underside must see the catcher as the ground");
+    let (y_on, y_off) = (luminances(&on), luminances(&off));
+    let (m_on, m_off) = (mean_and_se(&y_on).0, mean_and_se(&y_off).0);
+    // Without a ground the underside (albedo 0.5) sees the background B from below: 0.5·B.
+    // With it, it sees the 0.3-albedo ground, about half of it (the 45° cone under the
+    // disc) in the disc's shadow at B/4 · 0.3 and the rest lit at up to 2B · 0.3: about a
+    // third of that. 0.9 only asks for "clearly darker", far from both.
+    assert!(m_on < 0.9 * m_off, "underside with a ground {m_on} vs without {m_off}");
 }
 
 /// `brume render --ground shadow-catcher` and `[ground] mode = "shadow-catcher"` are

@@ -22,18 +22,6 @@ pub enum GroundMode {
     ShadowCatcher,
 }
 
-impl GroundMode {
-    /// The spelling `--ground` and `[ground] mode` take.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Auto => "auto",
-            Self::On => "on",
-            Self::Off => "off",
-            Self::ShadowCatcher => "shadow-catcher",
-        }
-    }
-}
-
 impl std::str::FromStr for GroundMode {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {

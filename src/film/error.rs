@@ -287,9 +287,13 @@ mod tests {
         // 999 pixels with a 10 % relative difference between their halves, one "sun"
         // pixel 10⁸ times brighter with a 100 % one. The old RMS/mean estimate follows the
         // sun pixel (≫ 1); the keyed estimate stays near the typical pixels' error.
-        let f = film(1000, |i| {
-            if i == 0 { vec![0.0, 0.0, 2e8, 2e8] } else { vec![0.9, 0.9, 1.1, 1.1] }
-        });
+        let f =
+            film(
+                1000,
+                |i| {
+                    if i == 0 { vec![0.0, 0.0, 2e8, 2e8] } else { vec![0.9, 0.9, 1.1, 1.1] }
+                },
+            );
         let old = rms_over_mean_error(&f);
         let new = relative_error_estimate(&f);
         // Typical pixels: v = 0.2²/4 = 0.01, k ≈ 1 → terms ≈ 0.01/2 = 0.005. The sun's

@@ -47,14 +47,19 @@ use glam::Vec3;
 /// module docs. The ratio estimator's bias falls as 1/K: under a disc that hides the sun
 /// and the sky within 45° of the zenith (`tests/shadow_catcher.rs`, closed form 1/4) it
 /// read 0.228 with K = 4 (−9 %), and a model of that scene (a uniform sky sampled over the
-/// sphere, even sun/sky selection) gives −3.7 % at K = 8 and −1.2 % at K = 16. 16 shadow
-/// rays (any-hit) make a catcher pixel cost about as much as a diffuse path of a few
-/// bounces, and the catcher's camera samples end there.
+/// sphere, even sun/sky selection) gives −3.7 % at K = 8 and −1.2 % at K = 16 (the render
+/// reads 0.2494 ± 0.0005 at K = 16). 16 shadow rays (any-hit) make a camera sample on the
+/// catcher cost about as much as a diffuse path of a few bounces; past the catcher it
+/// traces only the ray to what is behind it.
 pub const CATCHER_LIGHT_SAMPLES: u32 = 16;
 
 /// The shadow ratio at the catcher point `sg` seen from `wo` (unit, pointing away), per
 /// wavelength in [0, 1] (see the module docs).
-pub(super) fn shadow_ratio(t: &mut Tracer<'_, '_>, sg: &SurfaceGeometry, wo: Vec3) -> SampledSpectrum {
+pub(super) fn shadow_ratio(
+    t: &mut Tracer<'_, '_>,
+    sg: &SurfaceGeometry,
+    wo: Vec3,
+) -> SampledSpectrum {
     let scene = t.scene;
     let ctx = LightContext::surface(sg.p, sg.ng, wo, false, 0.0);
     let n = ctx.n;
