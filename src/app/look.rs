@@ -11,10 +11,11 @@
 //!   `--sky none` opts out (the asset is then lit by the default sun alone, on black).
 //! * The ground ([`GroundMode`]): `auto` (default) adds it exactly when the default sky is
 //!   added; `on` adds it to any scene; `off` never; `shadow-catcher` adds it to any scene
-//!   as a shadow catcher (the camera sees only the shadows on it). It is a Lambertian surface (normal +Y)
-//!   0.1 % of the asset's size below the bottom of its bounds, [`DEFAULT_GROUND_ALBEDO`] grey, infinite (a plane:
-//!   its horizon meets the sky's) unless a size is given (then a disc of that diameter
-//!   centred under the asset). The camera frames the asset, not the ground.
+//!   as a shadow catcher (the camera sees only the shadows on it, over what is behind it;
+//!   `integrator/catcher.rs`). It is a Lambertian surface (normal +Y) 0.1 % of the asset's
+//!   size below the bottom of its bounds, [`DEFAULT_GROUND_ALBEDO`] grey, infinite (a
+//!   plane: its horizon meets the sky's) unless a size is given (then a disc of that
+//!   diameter centred under the asset). The camera frames the asset, not the ground.
 
 use bevy_ecs::name::Name;
 use bevy_ecs::prelude::*;
