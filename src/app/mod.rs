@@ -154,7 +154,9 @@ impl Renderer {
                 (look::apply_default_look, systems::build_geometry)
                     .chain()
                     .in_set(BuildSystems::Geometry),
-                systems::build_materials.in_set(BuildSystems::Materials),
+                (systems::build_materials, look::mark_shadow_catcher)
+                    .chain()
+                    .in_set(BuildSystems::Materials),
                 systems::choose_camera.in_set(BuildSystems::Camera),
                 systems::build_sky.in_set(BuildSystems::Sky),
                 (look::withdraw_default_look, systems::build_lights)
