@@ -1,5 +1,6 @@
 //! Image files: float32 RGB OpenEXR (linear Rec. 709, the film's physical output) and 8-bit
-//! sRGB PNG (the developed image), both written atomically, plus an EXR reader for
+//! sRGB PNG (the developed image), or RGBA with a transparent film (premultiplied EXR,
+//! straight-alpha PNG), all written atomically, plus an EXR reader for
 //! environment maps, tests, accuracy studies and reference images (e.g. Mitsuba renders).
 //! A leaf: it knows pixels and files, not the film or the sky; [`crate::film`] re-exports it.
 //!
@@ -171,6 +172,51 @@ pub fn write_exr(
             .write()
             .to_unbuffered(&mut *file)
             .map_err(|source| OutputError::Exr { path: path.to_path_buf(), source })
+    })
+}
+
+/// Write a linear Rec. 709 image with coverage (row-major, row 0 = top) as a float32 RGBA
+/// OpenEXR file, atomically: `linear_srgb` premultiplied by `alpha` (α in [0, 1]), the
+/// OpenEXR convention. Values are stored unchanged.
+pub fn write_exr_rgba(
+    path: &Path,
+    width: u32,
+    height: u32,
+    linear_srgb: &[Vec3],
+    alpha: &[f32],
+) -> Result<(), OutputError> {
+    use exr::prelude::{Image, SpecificChannels, Vec2, WritableImage};
+    check_size(path, width, height, linear_srgb.len())?;
+    check_size(path, width, height, alpha.len())?;
+    let w = width as usize;
+    write_atomically(path, |file| {
+        let channels = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
+            let c = linear_srgb[y * w + x];
+            (c.x, c.y, c.z, alpha[y * w + x])
+        });
+        Image::from_channels((w, height as usize), channels)
+            .write()
+            .to_unbuffered(&mut *file)
+            .map_err(|source| OutputError::Exr { path: path.to_path_buf(), source })
+    })
+}
+
+/// Write an 8-bit sRGB image with straight (not premultiplied) 8-bit alpha (row-major,
+/// row 0 = top) as an RGBA PNG file, atomically.
+pub fn write_png_rgba(
+    path: &Path,
+    width: u32,
+    height: u32,
+    rgba8: &[[u8; 4]],
+) -> Result<(), OutputError> {
+    use image::ImageEncoder;
+    check_size(path, width, height, rgba8.len())?;
+    write_atomically(path, |file| {
+        let mut buf = BufWriter::new(&mut *file);
+        image::codecs::png::PngEncoder::new(&mut buf)
+            .write_image(rgba8.as_flattened(), width, height, image::ExtendedColorType::Rgba8)
+            .map_err(|source| OutputError::Png { path: path.to_path_buf(), source })?;
+        buf.flush().map_err(io_err(path))
     })
 }
 

@@ -163,8 +163,12 @@ pub struct DevelopedImage {
     pub width: u32,
     /// Height, px.
     pub height: u32,
-    /// Linear Rec.709 radiance in film units (this is what the EXR holds).
+    /// Linear Rec.709 radiance in film units (this is what the EXR holds); premultiplied by
+    /// [`DevelopedImage::alpha`] on a transparent film.
     pub linear: Vec<Vec3>,
+    /// Coverage α per pixel in [0, 1] on a transparent film (the EXR's `A`, the PNG's
+    /// alpha); empty on an opaque film (RGB outputs).
+    pub alpha: Vec<f32>,
     /// 8-bit sRGB display image (tone-mapped; this is what the PNG holds).
     pub display: Vec<[u8; 3]>,
     /// Exposure multiplier applied before tone mapping, metered in

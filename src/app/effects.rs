@@ -80,6 +80,33 @@ pub struct Effects {
     pub sky: Option<String>,
     /// How next-event estimation chooses among the lights, in words.
     pub light_sampler: String,
+    /// A transparent film (Cycles' Film ▸ Transparent): camera rays that escape leave the
+    /// background out (colour 0, α 0), the shadow catcher is a shadow matte (colour 0,
+    /// α = 1 − shadow ratio), and the outputs are RGBA. `--transparent` /
+    /// `[render] transparent` decide; unset, it is on exactly for a shadow catcher over an
+    /// environment that is black below the horizon (an analytic or the default sky, or
+    /// none), where the catcher would otherwise show black: the compositing setup a
+    /// Blender user makes (shadow catcher + transparent film) is the only useful one there.
+    pub transparent: bool,
+    /// [`Effects::transparent`] was turned on automatically (not asked for).
+    pub transparent_auto: bool,
+}
+
+/// Whether nothing arrives from below the horizon: straight down and at 30° below the
+/// horizon in four azimuths, at four wavelengths across the visible range (an analytic
+/// sky is exactly 0 there; an environment map or a uniform background is not).
+fn black_below_horizon(lights: &LightSet) -> bool {
+    let lambda = crate::spectral::SampledWavelengths::sample_visible(0.5);
+    let (c, s) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
+    [
+        Vec3::NEG_Y,
+        Vec3::new(c, -s, 0.0),
+        Vec3::new(-c, -s, 0.0),
+        Vec3::new(0.0, -s, c),
+        Vec3::new(0.0, -s, -c),
+    ]
+    .iter()
+    .all(|&w| lights.environment_radiance(w, &lambda).is_black())
 }
 
 /// What [`Effects::record`] reads: the Build stage's results.
@@ -119,7 +146,12 @@ impl Effects {
         }
         let used_mats =
             || materials.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
+        let catcher = i.look.and_then(|l| l.ground).is_some_and(|g| g.shadow_catcher);
+        let transparent_auto =
+            settings.transparent.is_none() && catcher && black_below_horizon(lights);
         Effects {
+            transparent: settings.transparent.unwrap_or(transparent_auto),
+            transparent_auto,
             triangles: !g.is_empty(),
             punctual_lights: lights
                 .lights()
@@ -269,6 +301,13 @@ impl fmt::Display for Effects {
         }
         if !self.light_sampler.is_empty() && self.light_sampler != "no light" {
             on.push(format!("light selection: {}", self.light_sampler));
+        }
+        if self.transparent {
+            on.push(if self.transparent_auto {
+                "transparent film (automatic: a shadow catcher under a sky black below the horizon; --transparent=false: opaque)".into()
+            } else {
+                "transparent film (background α 0, premultiplied RGBA EXR, straight-alpha RGBA PNG)".into()
+            });
         }
         if on.is_empty() {
             on.push("nothing (empty scene)".into());

@@ -128,9 +128,10 @@ pub fn apply_default_look(world: &mut World) {
             placement.describe_shape(),
             placement.albedo,
             crate::scene::round_sig(placement.height_m, 4),
-            if placement.shadow_catcher && look.sky {
-                "; the default sky is black below the horizon, so the catcher's pixels are \
-                 black (its shadows show over an environment map or a --background)"
+            if placement.shadow_catcher && look.sky && settings.transparent == Some(false) {
+                "; the default sky is black below the horizon, so on this opaque film the \
+                 catcher's pixels are black (drop --transparent=false for a shadow matte; its \
+                 shadows show over an environment map or a --background)"
             } else {
                 ""
             }

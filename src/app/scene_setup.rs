@@ -117,6 +117,9 @@ pub fn apply_render_section(s: &mut RenderSettings, r: &RenderSection) -> Result
         s.light_sampler =
             parse_light_sampler(v).map_err(|e| bad(format!("render.light_sampler: {e}")))?;
     }
+    if let Some(t) = r.transparent {
+        s.transparent = Some(t);
+    }
     Ok(())
 }
 

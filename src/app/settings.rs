@@ -86,6 +86,14 @@ pub struct RenderSettings {
     pub wavelengths_per_path: u32,
     /// The ground under the asset (`--ground`, `[ground]`; see [`super::ground::GroundSettings`]).
     pub ground: super::ground::GroundSettings,
+    /// A transparent film (`--transparent`, `[render] transparent`; Cycles' Film ▸
+    /// Transparent): the background is left out (colour 0, α 0), the colour is
+    /// premultiplied by coverage, the shadow catcher is a shadow matte, and the EXR is
+    /// RGBA (premultiplied), the PNG RGBA (straight alpha). `None` (default) = automatic:
+    /// on for a shadow catcher over a background that is black below the horizon (any
+    /// analytic sky, the default daylight sky, no sky), else off (see
+    /// [`super::Effects::transparent`]).
+    pub transparent: Option<bool>,
 }
 
 impl Default for RenderSettings {
@@ -115,6 +123,7 @@ impl Default for RenderSettings {
             target_error: None,
             wavelengths_per_path: DEFAULT_WAVELENGTHS_PER_PATH,
             ground: super::ground::GroundSettings::default(),
+            transparent: None,
         }
     }
 }

@@ -199,6 +199,17 @@ fn print_defaults(w: &bevy_ecs::world::World) {
         "the scene's own lights / sky"
     };
     println!("  lighting: {sky}");
+    let e = w.resource::<Effects>();
+    let film = match (e.transparent, e.transparent_auto) {
+        (true, true) => {
+            "transparent, automatically (a shadow catcher under a sky black below the horizon; --transparent=false: opaque RGB): RGBA EXR (premultiplied) and PNG (straight alpha)"
+        }
+        (true, false) => {
+            "transparent (--transparent): RGBA EXR (premultiplied) and PNG (straight alpha), background α 0"
+        }
+        (false, _) => "opaque: RGB EXR and PNG (--transparent: RGBA, background α 0)",
+    };
+    println!("  film: {film}");
     let mode = match s.ground.mode {
         brume::app::GroundMode::Auto => "auto, only under the default sky",
         brume::app::GroundMode::On => "on",

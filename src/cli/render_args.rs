@@ -77,9 +77,19 @@ pub struct RenderArgs {
     /// A ground under the asset: `auto` (default: only when the default daylight sky is
     /// added, i.e. the scene has no light and no sky), `on` (always), `off`, or
     /// `shadow-catcher` (always, seen by the camera only through the shadows on it, over
-    /// what is behind it). Its height, albedo and size are in the scene file's `[ground]`.
+    /// what is behind it; under a sky that is black below the horizon, e.g. the default
+    /// daylight sky, the film is then transparent unless --transparent=false, so the
+    /// catcher is a shadow matte to composite). Its height, albedo and size are in the scene
+    /// file's `[ground]`.
     #[arg(long)]
     pub ground: Option<String>,
+    /// Transparent film (Cycles' Film ▸ Transparent): the background is left out (colour
+    /// 0, alpha 0), the shadow catcher becomes a shadow matte (black, alpha = its shadow),
+    /// and the outputs are RGBA: the EXR premultiplied, the PNG straight alpha.
+    /// `--transparent=false` keeps an opaque RGB film even with a shadow catcher. Default:
+    /// on only for `--ground shadow-catcher` under a sky black below the horizon.
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub transparent: Option<bool>,
     /// Add fog to the scene: comma-separated key=value pairs, e.g. `visibility=300m`,
     /// `sigma_s=0.02,sigma_a=0.002,g=0.7`, `visibility=2km,height=50m`, `droplet=10um`,
     /// `min=-10:-1:-10,max=10:5:10` (see the README). May be given more than once.

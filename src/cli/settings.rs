@@ -79,6 +79,9 @@ pub(super) fn settings_for(
         if let Some(ev) = a.exposure_abs {
             s.exposure = Exposure::Manual(ev);
         }
+        if let Some(t) = a.transparent {
+            s.transparent = Some(t);
+        }
         if let Some(g) = &a.ground {
             s.ground.mode = g.parse().map_err(|e| bad(format!("--ground: {e}")))?;
         }

@@ -242,6 +242,33 @@ pub fn develop_scaled(linear_srgb: &[Vec3], scale: f32, tone: ToneMap) -> Vec<[u
         .collect()
 }
 
+/// Straight (un-premultiplied) colour of a premultiplied image: `c / α` where α > 0, and 0
+/// where α = 0 (nothing covers the pixel: any colour there, e.g. light a fog adds in front
+/// of a transparent background, has no straight value). What a transparent film tone maps
+/// for its RGBA PNG, which stores straight alpha.
+pub fn unpremultiply(premultiplied: &[Vec3], alpha: &[f32]) -> Vec<Vec3> {
+    premultiplied
+        .iter()
+        .zip(alpha)
+        .map(|(&c, &a)| if a > 0.0 && a.is_finite() { c / a } else { Vec3::ZERO })
+        .collect()
+}
+
+/// 8-bit RGBA pixels of an RGBA PNG (straight alpha): the developed colour with
+/// `round(255 α)` (α clamped to [0, 1]; NaN → 0); a pixel whose 8-bit alpha is 0 gets colour
+/// 0 too, so fully transparent pixels carry no stray colour.
+pub fn with_alpha8(display: &[[u8; 3]], alpha: &[f32]) -> Vec<[u8; 4]> {
+    display
+        .iter()
+        .zip(alpha)
+        .map(|(&[r, g, b], &a)| {
+            let a = if a.is_nan() { 0.0 } else { a.clamp(0.0, 1.0) };
+            let a8 = (a * 255.0).round() as u8;
+            if a8 == 0 { [0, 0, 0, 0] } else { [r, g, b, a8] }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -389,6 +416,24 @@ mod tests {
         assert!((s - 0.09).abs() < 1e-6, "ignoring bad pixels: scale {s}, want 0.09");
         assert_eq!(exposure_scale(&[Vec3::ZERO], Exposure::Auto), 1.0, "black image → 1");
         assert_eq!(exposure_scale(&img, Exposure::Manual(-2.0)), 0.25, "manual −2 EV");
+    }
+
+    #[test]
+    fn unpremultiply_and_alpha8_guard_empty_pixels() {
+        let c = [Vec3::new(0.25, 0.5, 0.125), Vec3::splat(0.3), Vec3::ONE, Vec3::ONE];
+        let a = [0.5, 0.0, f32::NAN, 1.0];
+        let s = unpremultiply(&c, &a);
+        // Halving and doubling are exact in f32.
+        assert_eq!(s[0], Vec3::new(0.5, 1.0, 0.25), "c / α");
+        assert_eq!(s[1], Vec3::ZERO, "α = 0: no straight colour (no division by 0)");
+        assert_eq!(s[2], Vec3::ZERO, "α NaN: guarded");
+        assert_eq!(s[3], Vec3::ONE, "α = 1 unchanged");
+        let d = [[10, 20, 30], [40, 50, 60], [70, 80, 90], [1, 2, 3]];
+        let rgba = with_alpha8(&d, &[0.5, 0.001, f32::NAN, 2.0]);
+        assert_eq!(rgba[0], [10, 20, 30, 128], "round(127.5) = 128");
+        assert_eq!(rgba[1], [0, 0, 0, 0], "α8 = 0: colour cleared");
+        assert_eq!(rgba[2], [0, 0, 0, 0], "NaN α → transparent");
+        assert_eq!(rgba[3], [1, 2, 3, 255], "α clamped to 1");
     }
 
     #[test]

@@ -38,6 +38,10 @@ pub struct Pixel {
     /// Samples in the last power-of-two prefix (the largest power of two ≤ n; 0 before the
     /// first sample; for merged pixels, the sum over the merged ones).
     split_n: u64,
+    /// Σ α, the coverage of every sample drawn (rejected ones too: a rejected colour is not
+    /// a hole in the geometry). f64 like the colour sums, added in sample order, so it is
+    /// bit-identical whatever the thread count. With it a pixel is 80 bytes (72 without).
+    sum_alpha: f64,
 }
 
 impl Pixel {
@@ -46,6 +50,14 @@ impl Pixel {
     /// rejected: counted as bad and as a zero-valued sample.
     #[inline]
     pub fn add_sample(&mut self, xyz: Vec3) {
+        self.add_sample_with_alpha(xyz, 1.0);
+    }
+
+    /// Add one sample's XYZ (as [`Pixel::add_sample`]) and its coverage α, in [0, 1]
+    /// (clamped; a non-finite α counts as 1, opaque).
+    #[inline]
+    pub fn add_sample_with_alpha(&mut self, xyz: Vec3, alpha: f32) {
+        self.sum_alpha += if alpha.is_finite() { alpha.clamp(0.0, 1.0) as f64 } else { 1.0 };
         self.n += 1;
         let max_abs = xyz.abs().max_element();
         if !xyz.is_finite() || xyz.min_element() < -NEGATIVE_TOLERANCE * max_abs {
@@ -76,6 +88,13 @@ impl Pixel {
         self.split_y[0] += other.split_y[0];
         self.split_y[1] += other.split_y[1];
         self.split_n += other.split_n;
+        self.sum_alpha += other.sum_alpha;
+    }
+
+    /// Mean coverage α over the samples drawn, in [0, 1] (0 before the first sample).
+    #[inline]
+    pub fn mean_alpha(&self) -> f32 {
+        if self.n == 0 { 0.0 } else { (self.sum_alpha / self.n as f64) as f32 }
     }
 
     /// Samples drawn, including rejected ones.
@@ -238,6 +257,12 @@ impl Film {
         self.pixels.iter().map(|p| xyz_to_linear_srgb(p.mean_xyz())).collect()
     }
 
+    /// Mean coverage α of every pixel (row-major), in [0, 1]: the EXR's `A` channel with
+    /// `--transparent` (the colour is then premultiplied by it).
+    pub fn alpha(&self) -> Vec<f32> {
+        self.pixels.iter().map(Pixel::mean_alpha).collect()
+    }
+
     /// Add `other`'s samples to this film; both must have the same size.
     pub fn merge(&mut self, other: &Film) -> Result<(), FilmError> {
         if (self.width, self.height) != (other.width, other.height) {
@@ -312,6 +337,23 @@ mod tests {
         let want = (1.0f64 / 8.0).sqrt();
         assert!((rel - want).abs() < 1e-12, "relative error {rel}, want {want}");
         assert_eq!(Film::new(1, 1).relative_error_estimate(), f64::INFINITY, "no samples → ∞");
+    }
+
+    #[test]
+    fn alpha_is_the_mean_coverage_and_guards_bad_values() {
+        let mut f = Film::new(2, 1);
+        let p = &mut f.pixels_mut()[0];
+        p.add_sample_with_alpha(Vec3::ONE, 1.0);
+        p.add_sample_with_alpha(Vec3::ONE, 0.0);
+        p.add_sample_with_alpha(Vec3::ONE, 0.25);
+        p.add_sample_with_alpha(Vec3::splat(f32::NAN), 0.75);
+        p.add_sample_with_alpha(Vec3::ONE, 2.0);
+        p.add_sample_with_alpha(Vec3::ONE, f32::NAN);
+        // (1 + 0 + 0.25 + 0.75 + 1 (clamped) + 1 (NaN → opaque)) / 6, exact in f64.
+        assert_eq!(f.alpha(), vec![(4.0_f64 / 6.0) as f32, 0.0], "mean α; unsampled pixel 0");
+        let mut g = Film::new(1, 1);
+        g.pixels_mut()[0].add_sample(Vec3::ONE);
+        assert_eq!(g.alpha(), vec![1.0], "add_sample is opaque");
     }
 
     #[test]

@@ -11,10 +11,14 @@ pub mod error;
 #[allow(clippy::module_inception)]
 mod film;
 
-pub use crate::io::{OutputError, check_writable, read_exr, write_bytes, write_exr, write_png};
+pub use crate::io::{
+    OutputError, check_writable, read_exr, write_bytes, write_exr, write_exr_rgba, write_png,
+    write_png_rgba,
+};
 pub use develop::{
     Exposure, MIN_MASKED_FRACTION, ParseToneMapError, ToneMap, develop, develop_scaled,
-    develop_with_scale, exposure_scale, exposure_scale_masked, srgb_oetf,
+    develop_with_scale, exposure_scale, exposure_scale_masked, srgb_oetf, unpremultiply,
+    with_alpha8,
 };
 pub use error::{measured_relative_error, relative_error_estimate};
 pub use film::{Film, FilmError, NEGATIVE_TOLERANCE, Pixel};

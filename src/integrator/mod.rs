@@ -11,6 +11,6 @@ mod volume;
 pub use catcher::CATCHER_LIGHT_SAMPLES;
 pub use pass::render_pass;
 pub use path::{
-    LAMP_GUIDE_SHARE, PathSettings, PathStats, RR_START_DEPTH, SUN_GUIDE_MIN_G, SUN_GUIDE_SHARE,
-    SceneView, li,
+    CameraSample, LAMP_GUIDE_SHARE, PathSettings, PathStats, RR_START_DEPTH, SUN_GUIDE_MIN_G,
+    SUN_GUIDE_SHARE, SceneView, li, li_with_alpha,
 };

@@ -7,7 +7,7 @@
 use glam::Vec2;
 use rayon::prelude::*;
 
-use super::path::{PathSettings, PathStats, SceneView, li};
+use super::path::{PathSettings, PathStats, SceneView, li_with_alpha};
 use crate::camera::Camera;
 use crate::film::Film;
 use crate::sampling::Sampler;
@@ -17,6 +17,9 @@ use crate::spectral::{SampledWavelengths, spectrum_to_xyz};
 /// counters. The integrator is instantiated for what the scene holds: without media, the
 /// surface-only path tracer (no medium code in the loop) runs. `wavelengths_per_path` is 4
 /// (hero + 3 rotations) or 1 (the hero only, [`SampledWavelengths::sample_visible_single`]).
+/// Each sample's coverage α goes to the film with its colour; `transparent` leaves the
+/// background out and makes the shadow catcher a matte (see
+/// [`li_with_alpha`](super::path::li_with_alpha)).
 #[allow(clippy::too_many_arguments)]
 pub fn render_pass(
     film: &mut Film,
@@ -27,25 +30,24 @@ pub fn render_pass(
     first: u32,
     count: u32,
     wavelengths_per_path: u32,
+    transparent: bool,
 ) -> PathStats {
     let single = wavelengths_per_path == 1;
+    let pass = (seed, first, count, single, transparent);
     if scene.media.is_empty() {
-        render_pass_with::<false>(film, scene, camera, settings, seed, first, count, single)
+        render_pass_with::<false>(film, scene, camera, settings, pass)
     } else {
-        render_pass_with::<true>(film, scene, camera, settings, seed, first, count, single)
+        render_pass_with::<true>(film, scene, camera, settings, pass)
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// `pass`: (seed, first sample, sample count, single wavelength, transparent).
 fn render_pass_with<const MEDIA: bool>(
     film: &mut Film,
     scene: &SceneView<'_>,
     camera: &Camera,
     settings: &PathSettings,
-    seed: u64,
-    first: u32,
-    count: u32,
-    single_wavelength: bool,
+    (seed, first, count, single_wavelength, transparent): (u64, u32, u32, bool, bool),
 ) -> PathStats {
     let (w, h) = (film.width(), film.height());
     film.pixels_mut()
@@ -65,8 +67,16 @@ fn render_pass_with<const MEDIA: bool>(
                     };
                     let film_pos = Vec2::new(x as f32, y as f32) + jitter;
                     let ray = camera.generate_ray_sampled(film_pos, w, h, &mut sampler);
-                    let l = li::<MEDIA>(scene, ray, &lambda, &mut sampler, settings, &mut stats);
-                    px.add_sample(spectrum_to_xyz(l, &lambda));
+                    let cs = li_with_alpha::<MEDIA>(
+                        scene,
+                        ray,
+                        &lambda,
+                        &mut sampler,
+                        settings,
+                        &mut stats,
+                        transparent,
+                    );
+                    px.add_sample_with_alpha(spectrum_to_xyz(cs.l, &lambda), cs.alpha);
                 }
             }
             let _ = h;

@@ -37,15 +37,71 @@ use crate::spectral::{SampledSpectrum, SampledWavelengths};
 /// stacks of transparent quads from looping without bound).
 const MAX_PASS_THROUGH: u32 = 64;
 
-/// Radiance arriving along `ray` (unit direction) at the wavelengths `lambda`.
+/// Radiance arriving along `ray` (unit direction) at the wavelengths `lambda` (an opaque
+/// film: [`li_with_alpha`] with `transparent` off, its coverage dropped).
 pub fn li<const MEDIA: bool>(
+    scene: &SceneView<'_>,
+    ray: Ray,
+    lambda: &SampledWavelengths,
+    sampler: &mut Sampler,
+    settings: &PathSettings,
+    stats: &mut PathStats,
+) -> SampledSpectrum {
+    li_with_alpha::<MEDIA>(scene, ray, lambda, sampler, settings, stats, false).l
+}
+
+/// One camera sample: radiance and coverage.
+#[derive(Clone, Copy, Debug)]
+pub struct CameraSample {
+    /// Radiance arriving along the camera ray (premultiplied by coverage where the film is
+    /// transparent: what the background would add is left out).
+    pub l: SampledSpectrum,
+    /// Coverage α in [0, 1] (see [`li_with_alpha`]).
+    pub alpha: f32,
+}
+
+/// How much of a camera sample the background shows through: the product of the shadow
+/// ratios (mean over the wavelengths) of the catchers passed, and whether the ray escaped
+/// at depth 0 (else it met geometry or scattered in a medium: α = 1).
+#[derive(Clone, Copy)]
+struct Coverage {
+    see_through: f32,
+    escaped: bool,
+}
+
+impl Coverage {
+    #[inline]
+    fn sample(self, l: SampledSpectrum) -> CameraSample {
+        let alpha = if self.escaped { 1.0 - self.see_through } else { 1.0 };
+        CameraSample { l, alpha: alpha.clamp(0.0, 1.0) }
+    }
+}
+
+/// Radiance and coverage α along the camera ray `ray` (unit direction) at the wavelengths
+/// `lambda`. α is Cycles' "Film ▸ Transparent" alpha: 1 where the camera ray's first
+/// visible thing is a surface or a real collision in a medium, 0 where it escapes to the
+/// background or sky (through pass-through surfaces), and `1 − ratio` where it passes a
+/// shadow catcher (`ratio` its shadow ratio averaged over the wavelengths, `catcher.rs`;
+/// over several catchers the ratios multiply). Fog: delta tracking decides real
+/// collisions with the hero wavelength's exact free-flight distribution, so the mean of α
+/// over samples is `1 − T` (T the transmittance to the first surface or to infinity,
+/// averaged over the hero wavelength), Cycles' volume alpha, with no extra random numbers.
+///
+/// With `transparent` on, the background is not drawn where the camera ray escapes
+/// (colour 0, α 0; what refractions or reflections show of it stays), and the catcher is a
+/// shadow matte: colour 0 and α = `1 − ratio`, with nothing traced behind it. Off, the
+/// colour is exactly [`li`]'s (α takes no random numbers).
+#[allow(clippy::too_many_arguments)]
+pub fn li_with_alpha<const MEDIA: bool>(
     scene: &SceneView<'_>,
     mut ray: Ray,
     lambda: &SampledWavelengths,
     sampler: &mut Sampler,
     settings: &PathSettings,
     stats: &mut PathStats,
-) -> SampledSpectrum {
+    transparent: bool,
+) -> CameraSample {
+    let mut cov = Coverage { see_through: 1.0, escaped: false };
     let mut st = PathState {
         l: SampledSpectrum::ZERO,
         beta: SampledSpectrum::ONE,
@@ -141,7 +197,7 @@ pub fn li<const MEDIA: bool>(
                     t.stats.capped_walks += 1;
                 }
                 if terminated || st.beta.is_black() || st.r_u.is_black() || !st.beta.is_finite() {
-                    return st.l;
+                    return cov.sample(st.l);
                 }
                 if let Some(r) = next_ray {
                     ray = r;
@@ -149,7 +205,7 @@ pub fn li<const MEDIA: bool>(
                 }
                 let norm = end.t_maj[0];
                 if !(norm > 0.0) {
-                    return st.l;
+                    return cov.sample(st.l);
                 }
                 st.beta *= end.t_maj / norm;
                 st.r_u *= end.t_maj / norm;
@@ -158,6 +214,10 @@ pub fn li<const MEDIA: bool>(
         }
 
         let Some(hit) = hit else {
+            cov.escaped = st.depth == 0;
+            if transparent && cov.escaped {
+                break;
+            }
             if scene.lights.has_environment() {
                 let le = scene.lights.environment_radiance(ray.d, lambda);
                 if st.specular {
@@ -174,7 +234,15 @@ pub fn li<const MEDIA: bool>(
         if st.depth == 0 && scene.materials.is_shadow_catcher(sg.material) {
             // The camera does not see the shadow catcher, only the shadows on it over what
             // lies behind it (`catcher.rs`).
-            st.beta *= shadow_ratio(&mut t, &sg, wo);
+            let ratio = shadow_ratio(&mut t, &sg, wo);
+            cov.see_through *= ratio.average();
+            if transparent {
+                // A shadow matte: colour 0 (the light gathered on the way, e.g. fog's, is
+                // kept), α = 1 − ratio.
+                cov.escaped = true;
+                break;
+            }
+            st.beta *= ratio;
             pass_through += 1;
             if pass_through > MAX_PASS_THROUGH || st.beta.is_black() {
                 break;
@@ -261,5 +329,5 @@ pub fn li<const MEDIA: bool>(
             break;
         }
     }
-    st.l
+    cov.sample(st.l)
 }

@@ -252,6 +252,7 @@ pub fn finish_build(
     sky: Option<Res<Sky>>,
     look: Option<Res<DefaultLook>>,
     default_sun: Option<Res<DefaultSun>>,
+    mut notes: ResMut<BuildNotes>,
 ) {
     let effects = Effects::record(&EffectsInputs {
         geometry: &geometry.0,
@@ -264,6 +265,14 @@ pub fn finish_build(
         look: look.as_deref(),
         default_sun: default_sun.is_some(),
     });
+    if effects.transparent_auto {
+        notes.0.push(
+            "shadow catcher under a sky that is black below the horizon: the film is \
+             transparent (background α 0, the catcher a shadow matte, RGBA EXR and PNG; \
+             --transparent=false for an opaque film)"
+                .into(),
+        );
+    }
     commands.insert_resource(effects);
     commands.insert_resource(FilmBuffer(Film::new(settings.width, settings.height)));
     // Passes of about 2^18 samples: each pass ends at a barrier where threads wait for the

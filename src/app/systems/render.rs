@@ -47,8 +47,20 @@ pub fn trace_pass(
     let first = progress.samples_done;
     let film = &mut film.0;
     let wavelengths = settings.wavelengths_per_path;
-    let mut run =
-        || render_pass(film, &view, &camera.0, &path, settings.seed, first, count, wavelengths);
+    let transparent = effects.transparent;
+    let mut run = || {
+        render_pass(
+            film,
+            &view,
+            &camera.0,
+            &path,
+            settings.seed,
+            first,
+            count,
+            wavelengths,
+            transparent,
+        )
+    };
     let stats = match pool {
         Some(p) => p.0.install(run),
         None => run(),

@@ -55,6 +55,10 @@ pub struct RenderSection {
     /// `"bvh"` (default), `"power"` or `"uniform"`: how next-event estimation chooses a
     /// light (see `brume::lights::LightSampler`).
     pub light_sampler: Option<String>,
+    /// A transparent film (as `--transparent`): background α 0, premultiplied RGBA EXR,
+    /// straight-alpha RGBA PNG; absent = automatic (on for a shadow catcher over a sky that
+    /// is black below the horizon).
+    pub transparent: Option<bool>,
 }
 
 /// Range checks on `[render]` that serde's types cannot express.
