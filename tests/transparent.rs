@@ -295,3 +295,38 @@ fn the_scene_file_key_and_info() {
     assert!(out.contains("film: transparent (--transparent)"), "defaults name the film: {out}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Grey fog (σ_s = 0.5 m⁻¹, no absorption) in a slab 2 m thick, nothing behind it, a
+/// transparent film: a camera ray's α is 1 where delta tracking finds a real collision and
+/// 0 where it escapes, so its mean is Cycles' volume alpha 1 − T = 1 − e^(−σ·d) = 1 − e^(−1).
+#[test]
+fn fog_alpha_is_one_minus_the_transmittance() {
+    use brume::scene::SpectrumDesc;
+    use brume::scene::{BoundsDesc, CoefficientsDesc, DensityDesc, MediumDesc, PhaseDesc};
+    let mut s = scene(vec![], vec![grey()]);
+    s.lights.push(sun());
+    s.media.push(MediumDesc {
+        name: "slab".into(),
+        coefficients: CoefficientsDesc::Explicit {
+            sigma_s: SpectrumDesc::Constant(0.5),
+            sigma_a: SpectrumDesc::Constant(0.0),
+        },
+        density: DensityDesc::Constant,
+        bounds: BoundsDesc::Box { transform: glam::Mat4::from_scale(Vec3::new(200.0, 200.0, 2.0)) },
+        phase: PhaseDesc::Isotropic,
+    });
+    let mut settings = settings(16, Some(true));
+    settings.ground.mode = GroundMode::Off;
+    // Looking along −Z through the slab z ∈ [−1, 1] with a 2° field of view: the longest
+    // path through it is 1/cos(1.4°) = 1.0003 times the thickness (negligible).
+    let cam = Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 2f32.to_radians());
+    let r = TestRender::new(settings).camera(cam).run(s);
+    assert_valid(&r, "fog");
+    let alpha: Vec<f64> = r.image.alpha.iter().map(|&a| a as f64).collect();
+    let (mean, se) = mean_and_se(&alpha);
+    let want = 1.0 - (-1.0f64).exp();
+    eprintln!("fog α {mean:.4} ± {se:.4}, 1 − T = {want:.4}");
+    // Noise only (the estimator is unbiased): 4 standard errors of the mean over pixels.
+    assert!((mean - want).abs() < 4.0 * se, "fog α {mean:.4} ± {se:.4}, want {want:.4}");
+    assert!(r.image.alpha.iter().any(|&a| a < 1.0), "some rays cross the fog");
+}
