@@ -18,7 +18,9 @@ pub enum GroundMode {
     /// Always added, as a shadow catcher (Cycles' "Shadow Catcher"): camera rays do not see
     /// the ground itself, only the shadows the objects cast on it, over what lies behind it
     /// (the environment or background); every other ray sees the diffuse ground. See
-    /// `integrator/catcher.rs` for the estimator.
+    /// `integrator/catcher.rs` for the estimator. Under a sky black below the horizon it
+    /// makes the film transparent unless told otherwise (the catcher is then a shadow
+    /// matte; [`super::Effects::transparent`]).
     ShadowCatcher,
 }
 

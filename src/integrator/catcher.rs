@@ -26,6 +26,11 @@
 //! soft light, or a shadow that blocks the sun but only part of the sky) biased by O(1/K)
 //! per camera sample (that bias does not average out over the pixel's samples).
 //!
+//! On a transparent film (`--transparent`, [`super::li_with_alpha`]) the catcher is a
+//! shadow matte instead: nothing is traced behind it, its colour is 0 and its coverage
+//! α = 1 − ratio (the ratio averaged over the wavelengths), Cycles' shadow catcher with
+//! Film ▸ Transparent.
+//!
 //! # What is left out
 //!
 //! * Only direct shadows: indirect occlusion (ambient occlusion by the objects, light they
