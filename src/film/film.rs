@@ -32,6 +32,16 @@ pub struct Pixel {
     n: u64,
     /// Rejected samples.
     bad: u64,
+    /// Σ Y over the first `split_n / 2` and over the first `split_n` samples: the two
+    /// halves of the last power-of-two prefix, for [`Pixel::mean_y_split_variance`].
+    split_y: [f64; 2],
+    /// Samples in the last power-of-two prefix (the largest power of two ≤ n; 0 before the
+    /// first sample; for merged pixels, the sum over the merged ones).
+    split_n: u64,
+    /// Σ α, the coverage of every sample drawn (rejected ones too: a rejected colour is not
+    /// a hole in the geometry). f64 like the colour sums, added in sample order, so it is
+    /// bit-identical whatever the thread count. With it a pixel is 80 bytes (72 without).
+    sum_alpha: f64,
 }
 
 impl Pixel {
@@ -40,18 +50,30 @@ impl Pixel {
     /// rejected: counted as bad and as a zero-valued sample.
     #[inline]
     pub fn add_sample(&mut self, xyz: Vec3) {
+        self.add_sample_with_alpha(xyz, 1.0);
+    }
+
+    /// Add one sample's XYZ (as [`Pixel::add_sample`]) and its coverage α, in [0, 1]
+    /// (clamped; a non-finite α counts as 1, opaque).
+    #[inline]
+    pub fn add_sample_with_alpha(&mut self, xyz: Vec3, alpha: f32) {
+        self.sum_alpha += if alpha.is_finite() { alpha.clamp(0.0, 1.0) as f64 } else { 1.0 };
         self.n += 1;
         let max_abs = xyz.abs().max_element();
         if !xyz.is_finite() || xyz.min_element() < -NEGATIVE_TOLERANCE * max_abs {
             self.bad += 1;
-            return;
+        } else {
+            let xyz = xyz.max(Vec3::ZERO);
+            let y = xyz.y as f64;
+            self.sum_xyz[0] += xyz.x as f64;
+            self.sum_xyz[1] += y;
+            self.sum_xyz[2] += xyz.z as f64;
+            self.sum_y2 += y * y;
         }
-        let xyz = xyz.max(Vec3::ZERO);
-        let y = xyz.y as f64;
-        self.sum_xyz[0] += xyz.x as f64;
-        self.sum_xyz[1] += y;
-        self.sum_xyz[2] += xyz.z as f64;
-        self.sum_y2 += y * y;
+        if self.n.is_power_of_two() {
+            self.split_y = [self.split_y[1], self.sum_xyz[1]];
+            self.split_n = self.n;
+        }
     }
 
     /// Add all of `other`'s sums and counts (for merging films rendered separately).
@@ -63,6 +85,16 @@ impl Pixel {
         self.sum_y2 += other.sum_y2;
         self.n += other.n;
         self.bad += other.bad;
+        self.split_y[0] += other.split_y[0];
+        self.split_y[1] += other.split_y[1];
+        self.split_n += other.split_n;
+        self.sum_alpha += other.sum_alpha;
+    }
+
+    /// Mean coverage α over the samples drawn, in [0, 1] (0 before the first sample).
+    #[inline]
+    pub fn mean_alpha(&self) -> f32 {
+        if self.n == 0 { 0.0 } else { (self.sum_alpha / self.n as f64) as f32 }
     }
 
     /// Samples drawn, including rejected ones.
@@ -120,6 +152,33 @@ impl Pixel {
         let mean = self.sum_xyz[1] / n;
         let s2 = ((self.sum_y2 - n * mean * mean) / (n - 1.0)).max(0.0);
         Some(s2 / n)
+    }
+}
+
+impl Pixel {
+    /// Split-half estimate of Var[Ȳ], the variance of the pixel's mean luminance, that
+    /// does not assume the samples independent: with `P` the largest power of two ≤ n
+    /// and `Ā`, `B̄` the mean luminances of samples `0..P/2` and `P/2..P` (each an aligned
+    /// block of the sampler's Owen-scrambled Sobol sequence, so each a randomised net),
+    /// `(Ā − B̄)²/4 · P/n`: `(Ā − B̄)²/4` estimates the variance of the P-sample mean, and
+    /// `P/n` carries it to n samples at the Monte Carlo rate. `None` for n < 2 (or `P` < 2).
+    ///
+    /// Unlike [`Pixel::mean_y_variance`] it sees the variance reduction of stratified
+    /// points: both halves are nets, so their difference shrinks as fast as the mean's
+    /// error does. It errs high by `V(P/2)/V(P) − 1` where the halves' errors are
+    /// negatively correlated (`2^α − 1` for an error variance falling as `P^−α`: 1 for
+    /// independent samples, 1.8 at α = 1.5), less than the per-sample variance's `n^(α−1)`.
+    /// Its own spread is that of one squared difference (χ² with 1 degree of freedom): use
+    /// it averaged over many pixels (see [`super::error`]).
+    #[inline]
+    pub fn mean_y_split_variance(&self) -> Option<f64> {
+        if self.split_n < 2 || self.n < self.split_n {
+            return None;
+        }
+        let half = 0.5 * self.split_n as f64;
+        let a = self.split_y[0] / half;
+        let b = (self.split_y[1] - self.split_y[0]) / half;
+        Some(0.25 * (a - b) * (a - b) * self.split_n as f64 / self.n as f64)
     }
 }
 
@@ -198,6 +257,12 @@ impl Film {
         self.pixels.iter().map(|p| xyz_to_linear_srgb(p.mean_xyz())).collect()
     }
 
+    /// Mean coverage α of every pixel (row-major), in [0, 1]: the EXR's `A` channel with
+    /// `--transparent` (the colour is then premultiplied by it).
+    pub fn alpha(&self) -> Vec<f32> {
+        self.pixels.iter().map(Pixel::mean_alpha).collect()
+    }
+
     /// Add `other`'s samples to this film; both must have the same size.
     pub fn merge(&mut self, other: &Film) -> Result<(), FilmError> {
         if (self.width, self.height) != (other.width, other.height) {
@@ -253,22 +318,42 @@ mod tests {
 
     #[test]
     fn variance_and_relative_error_match_closed_form() {
-        // Each pixel gets Y ∈ {1, 3} alternately, n = 4: Ȳ = 2, s² = 4/3, Var[Ȳ] = 1/3.
+        // Each pixel gets Y = 1, 1, 3, 3, n = 4: Ȳ = 2, s² = 4/3, Var[Ȳ] = 1/3; split
+        // halves' means 1 and 3: split-half variance (1 − 3)²/4 = 1.
         let mut f = Film::new(2, 2);
         for p in f.pixels_mut() {
             for k in 0..4 {
-                let y = if k % 2 == 0 { 1.0 } else { 3.0 };
+                let y = if k < 2 { 1.0 } else { 3.0 };
                 p.add_sample(Vec3::new(y, y, y));
             }
         }
         let v = f.pixels()[0].mean_y_variance();
         // f64 sums of small integers: exact up to 1e-12.
         assert!(v.is_some_and(|v| (v - 1.0 / 3.0).abs() < 1e-12), "Var[Ȳ] = {v:?}, want 1/3");
+        let vs = f.pixels()[0].mean_y_split_variance();
+        assert!(vs.is_some_and(|v| (v - 1.0).abs() < 1e-12), "split-half {vs:?}, want 1");
         let rel = f.relative_error_estimate();
-        // Every pixel has m = 2 = the key k: E² = (1/3) / (2² + 2²).
-        let want = (1.0f64 / 24.0).sqrt();
+        // Every pixel has m = 2 = the key k: E² = 1 / (2² + 2²).
+        let want = (1.0f64 / 8.0).sqrt();
         assert!((rel - want).abs() < 1e-12, "relative error {rel}, want {want}");
         assert_eq!(Film::new(1, 1).relative_error_estimate(), f64::INFINITY, "no samples → ∞");
+    }
+
+    #[test]
+    fn alpha_is_the_mean_coverage_and_guards_bad_values() {
+        let mut f = Film::new(2, 1);
+        let p = &mut f.pixels_mut()[0];
+        p.add_sample_with_alpha(Vec3::ONE, 1.0);
+        p.add_sample_with_alpha(Vec3::ONE, 0.0);
+        p.add_sample_with_alpha(Vec3::ONE, 0.25);
+        p.add_sample_with_alpha(Vec3::splat(f32::NAN), 0.75);
+        p.add_sample_with_alpha(Vec3::ONE, 2.0);
+        p.add_sample_with_alpha(Vec3::ONE, f32::NAN);
+        // (1 + 0 + 0.25 + 0.75 + 1 (clamped) + 1 (NaN → opaque)) / 6, exact in f64.
+        assert_eq!(f.alpha(), vec![(4.0_f64 / 6.0) as f32, 0.0], "mean α; unsampled pixel 0");
+        let mut g = Film::new(1, 1);
+        g.pixels_mut()[0].add_sample(Vec3::ONE);
+        assert_eq!(g.alpha(), vec![1.0], "add_sample is opaque");
     }
 
     #[test]
