@@ -2,7 +2,7 @@
 //! a glTF viewer or Blender's look-dev mode shows it): a daylight Hošek–Wilkie sky with its
 //! sun, and a grey ground under the model that catches its shadow.
 //!
-//! The rule (also in the README, "Defaults for bare assets"; the bare-scene test and the
+//! The rule (also in `docs/scene-files.md`, "Defaults for bare assets"; the bare-scene test and the
 //! sun's placement are [`crate::lights::is_bare`] and
 //! [`crate::lights::default_sun_direction`]; this file does the ECS side):
 //! * A scene is *bare* when it has no punctual light, no sky and no sun (scene file,
@@ -44,6 +44,19 @@ pub struct DefaultLook {
     pub ground: Option<GroundPlacement>,
     /// The asset's bounds before the ground (min, max), m; the camera frames these.
     pub asset_bounds: Option<(Vec3, Vec3)>,
+    /// The build notes this look added (the sky's, the ground's), as written into
+    /// [`BuildNotes`]: withdrawing the look removes exactly these.
+    pub notes: DefaultLookNotes,
+}
+
+/// The notes [`apply_default_look`] wrote, kept so [`withdraw_default_look`] can take them
+/// back without matching note text.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DefaultLookNotes {
+    /// The default sky's note.
+    pub sky: Option<String>,
+    /// The ground's note.
+    pub ground: Option<String>,
 }
 
 /// Where the ground went.
@@ -93,8 +106,8 @@ pub fn apply_default_look(world: &mut World) {
         return;
     }
     let bounds = asset_bounds(world);
-    let mut look = DefaultLook { sky: false, ground: None, asset_bounds: bounds };
-    let mut notes = Vec::new();
+    let mut look =
+        DefaultLook { sky: false, ground: None, asset_bounds: bounds, notes: Default::default() };
     if bare {
         let to_sun = default_sun_for_scene(world, &settings, bounds);
         let sun = SunDesc {
@@ -104,10 +117,12 @@ pub fn apply_default_look(world: &mut World) {
         };
         world.insert_resource(SceneSky { sky: None, sun: Some(sun) });
         look.sky = true;
-        notes.push(format!(
-            "{SKY_NOTE} (Hošek–Wilkie, turbidity 3) with its sun above-behind the camera \
-             (--sky none: the default sun only)"
-        ));
+        look.notes.sky = Some(
+            "no light and no sky in the scene: added the default daylight sky (Hošek–Wilkie, \
+             turbidity 3) with its sun above-behind the camera (--sky none: the default sun \
+             only)"
+                .into(),
+        );
     }
     if add_ground {
         let (lo, hi) = bounds.unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
@@ -123,8 +138,8 @@ pub fn apply_default_look(world: &mut World) {
         if placement.shadow_catcher {
             world.insert_resource(ShadowCatcherMaterial(material));
         }
-        notes.push(format!(
-            "{GROUND_NOTE}{} (albedo {}) at height {} m (--ground off removes it){}",
+        look.notes.ground = Some(format!(
+            "added a ground: {} (albedo {}) at height {} m (--ground off removes it){}",
             placement.describe_shape(),
             placement.albedo,
             crate::scene::round_sig(placement.height_m, 4),
@@ -138,13 +153,10 @@ pub fn apply_default_look(world: &mut World) {
         ));
         look.ground = Some(placement);
     }
+    let notes = [&look.notes.sky, &look.notes.ground].into_iter().flatten().cloned();
     world.resource_mut::<BuildNotes>().0.extend(notes);
     world.insert_resource(look);
 }
-
-/// Notes the Build stage's default-look system writes (each starts so).
-const SKY_NOTE: &str = "no light and no sky in the scene: added the default daylight sky";
-const GROUND_NOTE: &str = "added a ground: ";
 
 /// Build (Lights, before the light sampler): when a Build system has added lights after
 /// the Build stage's default-look system chose the default look (a system ordered only before
@@ -162,10 +174,12 @@ pub fn withdraw_default_look(world: &mut World) {
     let mut look = world.resource_mut::<DefaultLook>();
     look.sky = false;
     let drop_ground = auto_ground && look.ground.take().is_some();
-    world
-        .resource_mut::<BuildNotes>()
-        .0
-        .retain(|n| !(n.starts_with(SKY_NOTE) || (drop_ground && n.starts_with(GROUND_NOTE))));
+    let mut withdrawn = vec![look.notes.sky.take()];
+    if drop_ground {
+        withdrawn.push(look.notes.ground.take());
+    }
+    let withdrawn: Vec<String> = withdrawn.into_iter().flatten().collect();
+    world.resource_mut::<BuildNotes>().0.retain(|n| !withdrawn.contains(n));
     if !drop_ground {
         return;
     }

@@ -28,7 +28,8 @@ pub use components::*;
 pub use effects::{Effects, MediumEffect};
 pub use exposure_mask::ExposureMask;
 pub use look::{
-    DEFAULT_GROUND_ALBEDO, DefaultLook, GroundMarker, GroundMode, GroundPlacement, GroundSettings,
+    DEFAULT_GROUND_ALBEDO, DefaultLook, DefaultLookNotes, GroundMarker, GroundMode,
+    GroundPlacement, GroundSettings,
 };
 pub use scene_setup::{
     LoadedSceneFile, PendingFog, add_fog, add_fog_medium, apply_render_section,

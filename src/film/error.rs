@@ -53,7 +53,7 @@
 //! [`measured_relative_error`] is the same quantity measured from two renders with
 //! independent seeds (`(A_p − B_p)²/2` is an unbiased estimate of `v_p`), and
 //! [`relative_error_against`] measures it against a converged reference; the validation
-//! table in the README compares them.
+//! table in `docs/budgets.md` compares them.
 
 use super::film::{Film, Pixel};
 
@@ -217,7 +217,7 @@ pub fn relative_error_against(width: u32, test: &[f64], reference: &[f64]) -> Op
 
 /// The previous estimate, `sqrt(mean over pixels of v_p) / mean over pixels of m_p`: the
 /// RMS per-pixel standard error relative to the mean luminance. Kept for comparison (the
-/// README's validation table); a few very bright pixels dominate it. Same special values as
+/// `docs/budgets.md`' validation table); a few very bright pixels dominate it. Same special values as
 /// [`relative_error_estimate`].
 pub fn rms_over_mean_error(film: &Film) -> f64 {
     let pixels = film.pixels();

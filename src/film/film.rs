@@ -156,7 +156,7 @@ impl Pixel {
 }
 
 impl Pixel {
-    /// Split-half estimate of Var[Ȳ], the variance of the pixel's mean luminance, that
+    /// Split-half estimate of Var(Ȳ), the variance of the pixel's mean luminance, that
     /// does not assume the samples independent: with `P` the largest power of two ≤ n
     /// and `Ā`, `B̄` the mean luminances of samples `0..P/2` and `P/2..P` (each an aligned
     /// block of the sampler's Owen-scrambled Sobol sequence, so each a randomised net),
