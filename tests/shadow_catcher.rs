@@ -30,7 +30,7 @@ fn sun() -> Light {
         color: [1.0; 3],
         position: Vec3::ZERO,
         direction: -Vec3::Y,
-        range: None,
+        range_m: None,
     }
 }
 
