@@ -58,7 +58,7 @@ static MAP: LazyLock<Arc<HeightMap>> = LazyLock::new(|| {
 
 fn hf_instance() -> ShapeInstance {
     ShapeInstance {
-        kind: ShapeKind::HeightField { map: MAP.clone(), size: SIZE, height_scale: 1.0 },
+        kind: ShapeKind::HeightField { map: MAP.clone(), size_m: SIZE, height_scale: 1.0 },
         transform: Mat4::IDENTITY,
         material: 0,
         uv_scale: 1.0,

@@ -40,7 +40,7 @@ pub const LAMP: &str = "head lamp";
 fn add_head_lamp(mut commands: Commands, camera: Res<ActiveCamera>) {
     commands.spawn(PunctualLight(Light {
         name: LAMP.into(),
-        kind: LightKind::Point { intensity: 200.0 },
+        kind: LightKind::Point { intensity_cd: 200.0 },
         color: [1.0, 0.85, 0.7],
         position: camera.0.position() + Vec3::Y * 0.5,
         direction: Vec3::NEG_Z,

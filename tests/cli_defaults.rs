@@ -181,7 +181,7 @@ fn library_default_look_and_exposure_mask() {
 fn add_lamp(mut commands: bevy_ecs::system::Commands) {
     commands.spawn(brume::app::PunctualLight(brume::scene::Light {
         name: "user lamp".into(),
-        kind: brume::scene::LightKind::Point { intensity: 100.0 },
+        kind: brume::scene::LightKind::Point { intensity_cd: 100.0 },
         color: [1.0; 3],
         position: glam::Vec3::new(0.0, 3.0, 2.0),
         direction: -glam::Vec3::Y,

@@ -84,7 +84,7 @@ fn setup(media: &[MediumDesc], q: Vec3) -> Setup {
     let materials = MaterialTable::new(vec![], vec![], EmissiveUnits::Nits);
     let light = SceneLight {
         name: "lamp".into(),
-        kind: LightKind::Point { intensity: 100.0 },
+        kind: LightKind::Point { intensity_cd: 100.0 },
         color: [1.0, 1.0, 1.0],
         position: q,
         direction: -Vec3::Y,

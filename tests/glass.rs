@@ -86,8 +86,8 @@ fn glass(roughness: f32, thick: bool) -> Material {
         transmission: 1.0,
         ior: 1.5,
         volume: thick.then_some(VolumeDesc {
-            thickness: 1.0,
-            attenuation_distance: f32::INFINITY,
+            thickness_m: 1.0,
+            attenuation_distance_m: f32::INFINITY,
             attenuation_color: [1.0; 3],
         }),
         ..Material::default()

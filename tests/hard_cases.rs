@@ -146,7 +146,9 @@ fn single_scattering_lower_bound(c: &Case, g: f64) -> f64 {
 fn light_illuminance(c: &Case) -> f64 {
     let l = &c.scene.lights[0];
     match l.kind {
-        LightKind::Directional { illuminance } => illuminance as f64 * l.color[1] as f64,
+        LightKind::Directional { illuminance_lux: illuminance } => {
+            illuminance as f64 * l.color[1] as f64
+        }
         _ => panic!("the case's light is not directional: {:?}", l.kind),
     }
 }

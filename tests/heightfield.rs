@@ -150,7 +150,7 @@ fn heightfield_in_scene_bvh() {
         voids_filled: 0,
     };
     let inst = |map: HeightMap, size: Vec2| ShapeInstance {
-        kind: ShapeKind::HeightField { map: Arc::new(map), size, height_scale: 2.0 },
+        kind: ShapeKind::HeightField { map: Arc::new(map), size_m: size, height_scale: 2.0 },
         transform: Mat4::from_translation(Vec3::new(0.0, 1.0, 0.0)),
         material: 0,
         uv_scale: 1.0,
@@ -163,7 +163,7 @@ fn heightfield_in_scene_bvh() {
             inst(HeightMap { nx: 1, nz: 1, samples: vec![0.0], voids_filled: 0 }, Vec2::ONE),
             inst(map, Vec2::ZERO),
             ShapeInstance {
-                kind: ShapeKind::Sphere { radius: 0.5 },
+                kind: ShapeKind::Sphere { radius_m: 0.5 },
                 transform: Mat4::from_translation(Vec3::new(5.0, 0.0, 0.0)),
                 material: 0,
                 uv_scale: 1.0,
@@ -272,7 +272,7 @@ fn rotated_heightfield_matches_brute_force_and_does_not_rehit() {
 fn rotated_heightfield_instance_in_scene() {
     let map = Arc::new(HeightMap { nx: 3, nz: 3, samples: vec![0.0; 9], voids_filled: 0 });
     let inst = ShapeInstance {
-        kind: ShapeKind::HeightField { map, size: Vec2::splat(2.0), height_scale: 1.0 },
+        kind: ShapeKind::HeightField { map, size_m: Vec2::splat(2.0), height_scale: 1.0 },
         // Tilted 90° about X: the flat field becomes a vertical wall in the XY plane at z = 5.
         transform: Mat4::from_translation(Vec3::new(0.0, 0.0, 5.0))
             * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),

@@ -58,7 +58,7 @@ fn punctual_only(lights: &[Light], sampler: LightSampler) -> LightSet {
 fn point(intensity: f32, p: Vec3, color: [f32; 3]) -> Light {
     Light {
         name: "p".into(),
-        kind: LightKind::Point { intensity },
+        kind: LightKind::Point { intensity_cd: intensity },
         color,
         position: p,
         direction: -Vec3::Y,
@@ -69,7 +69,11 @@ fn point(intensity: f32, p: Vec3, color: [f32; 3]) -> Light {
 fn spot(intensity: f32, p: Vec3, dir: Vec3, inner: f32, outer: f32) -> Light {
     Light {
         name: "s".into(),
-        kind: LightKind::Spot { intensity, inner_cone_rad: inner, outer_cone_rad: outer },
+        kind: LightKind::Spot {
+            intensity_cd: intensity,
+            inner_cone_rad: inner,
+            outer_cone_rad: outer,
+        },
         color: [1.0; 3],
         position: p,
         direction: dir.normalize(),

@@ -60,7 +60,7 @@ fn triangle(v: [Vec3; 3], material: u32) -> Arc<MeshData> {
 fn point(intensity: f32, p: Vec3) -> Light {
     Light {
         name: "p".into(),
-        kind: LightKind::Point { intensity },
+        kind: LightKind::Point { intensity_cd: intensity },
         color: [1.0; 3],
         position: p,
         direction: -Vec3::Y,
@@ -215,7 +215,7 @@ fn punctual_range_is_the_smooth_window() {
     use brume::scene::{Light, LightKind};
     let lamp = |range: Option<f32>| Light {
         name: "lamp".into(),
-        kind: LightKind::Point { intensity: 10.0 },
+        kind: LightKind::Point { intensity_cd: 10.0 },
         color: [1.0; 3],
         position: glam::Vec3::ZERO,
         direction: -glam::Vec3::Y,

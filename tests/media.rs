@@ -311,7 +311,7 @@ fn extreme_densities_stay_finite() {
             ));
             s.lights.push(brume::scene::Light {
                 name: "sun".into(),
-                kind: brume::scene::LightKind::Directional { illuminance: 1e5 },
+                kind: brume::scene::LightKind::Directional { illuminance_lux: 1e5 },
                 color: [1.0; 3],
                 position: Vec3::ZERO,
                 direction: Vec3::new(0.3, -1.0, 0.2).normalize(),

@@ -30,7 +30,7 @@ fn camera() -> Camera {
 fn add_user_light(mut commands: Commands) {
     commands.spawn(PunctualLight(Light {
         name: "user light".into(),
-        kind: LightKind::Point { intensity: 500.0 },
+        kind: LightKind::Point { intensity_cd: 500.0 },
         color: [1.0, 0.9, 0.8],
         position: Vec3::new(1.0, 3.0, 1.0),
         direction: -Vec3::Y,

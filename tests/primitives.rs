@@ -33,7 +33,7 @@ fn reference(kind: &ShapeKind, xf: Mat4, o: Vec3, d: Vec3) -> (Option<f64>, bool
     let (o, d) = (inv.transform_point3(o.as_dvec3()), inv.transform_vector3(d.as_dvec3()));
     // Object space: unit transforms scale t consistently since we keep d unnormalised.
     match *kind {
-        ShapeKind::Sphere { radius } => {
+        ShapeKind::Sphere { radius_m: radius } => {
             let r = radius as f64;
             let a = d.length_squared();
             let b = o.dot(d);
@@ -59,7 +59,7 @@ fn reference(kind: &ShapeKind, xf: Mat4, o: Vec3, d: Vec3) -> (Option<f64>, bool
             let p = o + d * t;
             let rho = (p.x * p.x + p.z * p.z).sqrt();
             let (inside, rim) = match *kind {
-                ShapeKind::Disc { radius } => {
+                ShapeKind::Disc { radius_m: radius } => {
                     let r = radius as f64;
                     (rho <= r, ((rho - r) / r).abs() < 1e-4)
                 }
@@ -69,7 +69,7 @@ fn reference(kind: &ShapeKind, xf: Mat4, o: Vec3, d: Vec3) -> (Option<f64>, bool
             let grazing = (d.y / d.length()).abs() < 1e-3 || o.y.abs() < 1e-4 || rim;
             ((t > 0.0 && t.is_finite() && inside).then_some(t), grazing)
         }
-        ShapeKind::Box { size } => {
+        ShapeKind::Box { size_m: size } => {
             let h = size.as_dvec3() * 0.5;
             let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
             for k in 0..3 {
@@ -99,11 +99,11 @@ fn reference(kind: &ShapeKind, xf: Mat4, o: Vec3, d: Vec3) -> (Option<f64>, bool
 
 fn kind_strategy() -> impl Strategy<Value = ShapeKind> {
     prop_oneof![
-        (0.1f32..5.0).prop_map(|radius| ShapeKind::Sphere { radius }),
+        (0.1f32..5.0).prop_map(|radius| ShapeKind::Sphere { radius_m: radius }),
         Just(ShapeKind::Plane),
-        (0.1f32..5.0).prop_map(|radius| ShapeKind::Disc { radius }),
+        (0.1f32..5.0).prop_map(|radius| ShapeKind::Disc { radius_m: radius }),
         (0.1f32..5.0, 0.1f32..5.0, 0.1f32..5.0)
-            .prop_map(|(x, y, z)| ShapeKind::Box { size: Vec3::new(x, y, z) }),
+            .prop_map(|(x, y, z)| ShapeKind::Box { size_m: Vec3::new(x, y, z) }),
     ]
 }
 
@@ -214,10 +214,10 @@ fn spawned_rays_never_rehit_their_shape_across_magnitudes() {
         let s = 10f32.powi(exp);
         for kind_i in 0..4 {
             let kind = match kind_i {
-                0 => ShapeKind::Sphere { radius: 1.0 },
+                0 => ShapeKind::Sphere { radius_m: 1.0 },
                 1 => ShapeKind::Plane,
-                2 => ShapeKind::Disc { radius: 1.0 },
-                _ => ShapeKind::Box { size: Vec3::new(1.0, 0.7, 1.3) },
+                2 => ShapeKind::Disc { radius_m: 1.0 },
+                _ => ShapeKind::Box { size_m: Vec3::new(1.0, 0.7, 1.3) },
             };
             let xf = Mat4::from_scale_rotation_translation(
                 Vec3::splat(s),
@@ -283,12 +283,12 @@ fn degenerate_and_zero_size_primitives_are_harmless() {
         ..Default::default()
     });
     let shapes = [
-        shape(ShapeKind::Sphere { radius: 0.0 }, Mat4::IDENTITY),
-        shape(ShapeKind::Disc { radius: 0.0 }, Mat4::IDENTITY),
-        shape(ShapeKind::Box { size: Vec3::ZERO }, Mat4::IDENTITY),
-        shape(ShapeKind::Box { size: Vec3::new(1.0, 0.0, 1.0) }, Mat4::IDENTITY),
-        shape(ShapeKind::Sphere { radius: 1.0 }, Mat4::from_scale(Vec3::ZERO)),
-        shape(ShapeKind::Sphere { radius: f32::NAN }, Mat4::IDENTITY),
+        shape(ShapeKind::Sphere { radius_m: 0.0 }, Mat4::IDENTITY),
+        shape(ShapeKind::Disc { radius_m: 0.0 }, Mat4::IDENTITY),
+        shape(ShapeKind::Box { size_m: Vec3::ZERO }, Mat4::IDENTITY),
+        shape(ShapeKind::Box { size_m: Vec3::new(1.0, 0.0, 1.0) }, Mat4::IDENTITY),
+        shape(ShapeKind::Sphere { radius_m: 1.0 }, Mat4::from_scale(Vec3::ZERO)),
+        shape(ShapeKind::Sphere { radius_m: f32::NAN }, Mat4::IDENTITY),
     ];
     let g = SceneGeometry::build_scene(
         &[Placement { mesh: point_tri, transform: Mat4::IDENTITY }],
@@ -306,8 +306,8 @@ fn degenerate_and_zero_size_primitives_are_harmless() {
     let g = SceneGeometry::build_scene(
         &[],
         &[
-            shape(ShapeKind::Box { size: Vec3::ONE }, Mat4::IDENTITY),
-            shape(ShapeKind::Sphere { radius: 1e-30 }, Mat4::from_translation(Vec3::X * 5.0)),
+            shape(ShapeKind::Box { size_m: Vec3::ONE }, Mat4::IDENTITY),
+            shape(ShapeKind::Sphere { radius_m: 1e-30 }, Mat4::from_translation(Vec3::X * 5.0)),
         ],
     );
     for d in [Vec3::X, Vec3::ONE.normalize(), Vec3::new(1.0, 1.0, 0.0).normalize(), -Vec3::Y] {

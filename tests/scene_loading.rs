@@ -316,7 +316,7 @@ fn good_scene_file_every_key() {
         s.lights[0].direction
     ); // f32 trig rounding
     assert!(
-        matches!(s.lights[3].kind, LightKind::Spot { intensity, outer_cone_rad: outer_cone, .. } if intensity == 1000.0 && (outer_cone - 30f32.to_radians()).abs() < 1e-6),
+        matches!(s.lights[3].kind, LightKind::Spot { intensity_cd: intensity, outer_cone_rad: outer_cone, .. } if intensity == 1000.0 && (outer_cone - 30f32.to_radians()).abs() < 1e-6),
         "spot"
     );
     // Asset transform: triangle scaled ×2, rotated 90° about Y, moved to (1, 0, −2).
@@ -479,7 +479,7 @@ fn lights_punctual_lamp() {
         .lights
         .iter()
         .filter_map(|l| match l.kind {
-            LightKind::Point { intensity } => Some(intensity),
+            LightKind::Point { intensity_cd: intensity } => Some(intensity),
             _ => None,
         })
         .collect();
@@ -538,7 +538,7 @@ fn fogfield_extras_and_sun() {
     assert!(!s.meshes.iter().any(|m| m.node_name == "fog_volume"), "fog box not drawn");
     assert!(s.media.iter().any(|m| m.name == "fog_volume"), "fog medium: {:?}", s.media);
     let sun = s.lights.iter().find_map(|l| match l.kind {
-        LightKind::Directional { illuminance } => Some(illuminance),
+        LightKind::Directional { illuminance_lux: illuminance } => Some(illuminance),
         _ => None,
     });
     // The file stores 823.6979798078537 lux; 0.01 covers the "823.7" rounding in the docs.

@@ -114,7 +114,7 @@ fn emissive_disc_nee_and_bsdf_only_agree() {
     scene.shapes.push(floor_plane(0));
     // A disc's normal is local +Y; flip it to face the floor.
     scene.shapes.push(ShapeInstance {
-        kind: ShapeKind::Disc { radius: 0.5 },
+        kind: ShapeKind::Disc { radius_m: 0.5 },
         transform: Mat4::from_translation(Vec3::Y * 1.2)
             * Mat4::from_rotation_x(std::f32::consts::PI),
         material: 1,

@@ -22,7 +22,7 @@ fn emitter(nits: f32, double_sided: bool) -> Material {
 
 fn sphere_shape(c: Vec3, r: f32, material: u32) -> ShapeInstance {
     ShapeInstance {
-        kind: ShapeKind::Sphere { radius: r },
+        kind: ShapeKind::Sphere { radius_m: r },
         transform: Mat4::from_translation(c),
         material,
         uv_scale: 1.0,
@@ -45,7 +45,7 @@ fn sphere_sampling_chi2_outside_and_inside() {
     let s = the_sphere(&g);
     for (name, p_ref) in [("outside", Vec3::ZERO), ("inside", Vec3::new(0.6, 0.0, 2.3))] {
         let wc = s.frame.origin - p_ref;
-        let cos_max = (1.0 - s.radius * s.radius / wc.length_squared()).max(0.0).sqrt();
+        let cos_max = (1.0 - s.radius_m * s.radius_m / wc.length_squared()).max(0.0).sqrt();
         let pdf = |w: Vec3| {
             if name == "outside" {
                 // Inside the cone (analytic, so cells cut by the rim integrate correctly).

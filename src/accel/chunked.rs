@@ -349,9 +349,9 @@ mod tests {
             name: "s".into(),
         };
         vec![
-            shape(ShapeKind::Sphere { radius: 1.5 }, Vec3::new(3.0, 2.0, -2.0)),
-            shape(ShapeKind::Box { size: Vec3::new(2.0, 1.0, 3.0) }, Vec3::new(-4.0, 1.0, 5.0)),
-            shape(ShapeKind::Disc { radius: 2.0 }, Vec3::new(0.0, 3.5, 0.0)),
+            shape(ShapeKind::Sphere { radius_m: 1.5 }, Vec3::new(3.0, 2.0, -2.0)),
+            shape(ShapeKind::Box { size_m: Vec3::new(2.0, 1.0, 3.0) }, Vec3::new(-4.0, 1.0, 5.0)),
+            shape(ShapeKind::Disc { radius_m: 2.0 }, Vec3::new(0.0, 3.5, 0.0)),
             shape(ShapeKind::Plane, Vec3::new(0.0, -0.5, 0.0)),
         ]
     }

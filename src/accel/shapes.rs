@@ -17,17 +17,17 @@ pub fn shape_from_instance(inst: &ShapeInstance) -> Shape {
     let frame = RigidFrame::new(origin, Mat3::from_quat(rot));
     let uv_scale = inst.uv_scale;
     match inst.kind {
-        ShapeKind::Sphere { radius } => {
-            Shape::Sphere(Sphere { frame, radius: radius * scale.max_element(), uv_scale })
+        ShapeKind::Sphere { radius_m: radius } => {
+            Shape::Sphere(Sphere { frame, radius_m: radius * scale.max_element(), uv_scale })
         }
         ShapeKind::Plane => Shape::Plane(Plane { frame, uv_scale }),
-        ShapeKind::Disc { radius } => {
-            Shape::Disc(Disc { frame, radius: radius * scale.x.max(scale.z), uv_scale })
+        ShapeKind::Disc { radius_m: radius } => {
+            Shape::Disc(Disc { frame, radius_m: radius * scale.x.max(scale.z), uv_scale })
         }
-        ShapeKind::Box { size } => {
+        ShapeKind::Box { size_m: size } => {
             Shape::Cuboid(Cuboid { frame, half: 0.5 * size * scale, uv_scale })
         }
-        ShapeKind::HeightField { ref map, size, height_scale } => {
+        ShapeKind::HeightField { ref map, size_m: size, height_scale } => {
             let world = size * Vec2::new(scale.x, scale.z);
             let k = height_scale * scale.y;
             // Unrotated: the grid is built in world space (no ray transform per test). Rotated:
@@ -42,7 +42,7 @@ pub fn shape_from_instance(inst: &ShapeInstance) -> Shape {
             match hf {
                 Some(hf) => Shape::HeightField(Arc::new(hf)),
                 // An unusable grid becomes a zero-size sphere, dropped as degenerate.
-                None => Shape::Sphere(Sphere { frame, radius: 0.0, uv_scale }),
+                None => Shape::Sphere(Sphere { frame, radius_m: 0.0, uv_scale }),
             }
         }
     }

@@ -185,7 +185,7 @@ fn spawn_ground(world: &mut World, g: GroundPlacement, centre: Vec3) {
     });
     let shape = ShapeInstance {
         kind: match g.size_m {
-            Some(d) => ShapeKind::Disc { radius: 0.5 * d },
+            Some(d) => ShapeKind::Disc { radius_m: 0.5 * d },
             None => ShapeKind::Plane,
         },
         transform: Mat4::from_translation(Vec3::new(centre.x, g.height_m, centre.z)),
@@ -221,12 +221,12 @@ fn asset_bounds(world: &mut World) -> Option<(Vec3, Vec3)> {
     for s in world.query::<&Shape>().iter(world) {
         let (a, b) = match &s.0.kind {
             ShapeKind::Plane => continue,
-            ShapeKind::Sphere { radius } => (Vec3::splat(-radius), Vec3::splat(*radius)),
-            ShapeKind::Disc { radius } => {
+            ShapeKind::Sphere { radius_m: radius } => (Vec3::splat(-radius), Vec3::splat(*radius)),
+            ShapeKind::Disc { radius_m: radius } => {
                 (Vec3::new(-radius, 0.0, -radius), Vec3::new(*radius, 0.0, *radius))
             }
-            ShapeKind::Box { size } => (-0.5 * *size, 0.5 * *size),
-            ShapeKind::HeightField { map, size, height_scale } => {
+            ShapeKind::Box { size_m: size } => (-0.5 * *size, 0.5 * *size),
+            ShapeKind::HeightField { map, size_m: size, height_scale } => {
                 let (mn, mx) = map
                     .samples
                     .iter()

@@ -71,7 +71,7 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
             tags.push("emissive");
         }
         if m.transmission > 0.0 {
-            tags.push(if m.volume.is_some_and(|v| v.thickness > 0.0) {
+            tags.push(if m.volume.is_some_and(|v| v.thickness_m > 0.0) {
                 "transmission (refracting solid)"
             } else {
                 "transmission (thin-walled)"
@@ -98,10 +98,12 @@ pub fn info(a: InfoArgs) -> Result<(), brume::Error> {
     println!("lights: {}", l.lights.len());
     for li in &l.lights {
         let what = match li.kind {
-            LightKind::Directional { illuminance } => format!("directional, {illuminance} lux"),
-            LightKind::Point { intensity } => format!("point, {intensity} cd"),
+            LightKind::Directional { illuminance_lux: illuminance } => {
+                format!("directional, {illuminance} lux")
+            }
+            LightKind::Point { intensity_cd: intensity } => format!("point, {intensity} cd"),
             LightKind::Spot {
-                intensity,
+                intensity_cd: intensity,
                 inner_cone_rad: inner_cone,
                 outer_cone_rad: outer_cone,
             } => format!(

@@ -22,14 +22,14 @@ use super::frame::{BAND_GAMMA, RigidFrame, ShapeHit, ShapeSurface, frame_box_bou
 use super::heightfield::HeightField;
 use super::ray::gamma;
 
-/// A sphere of radius `radius` (m) about the frame's origin. UVs (times `uv_scale`):
+/// A sphere of radius `radius_m` (m) about the frame's origin. UVs (times `uv_scale`):
 /// u = φ/2π with φ = atan2(z, x) ∈ [0, 2π) about local +Y, v = θ/π from the +Y pole.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
     /// Centre and orientation (orientation only moves the UV seam).
     pub frame: RigidFrame,
     /// Radius, m, > 0.
-    pub radius: f32,
+    pub radius_m: f32,
     /// Texture repeats.
     pub uv_scale: f32,
 }
@@ -44,14 +44,14 @@ pub struct Plane {
     pub uv_scale: f32,
 }
 
-/// A disc of radius `radius` in the local XZ plane (normal local +Y); UV planar over the
+/// A disc of radius `radius_m` (m) in the local XZ plane (normal local +Y); UV planar over the
 /// disc's square, (0,0) at local (−r, −r), times `uv_scale`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disc {
     /// Centre and orientation.
     pub frame: RigidFrame,
     /// Radius, m, > 0.
-    pub radius: f32,
+    pub radius_m: f32,
     /// Texture repeats.
     pub uv_scale: f32,
 }
@@ -71,13 +71,13 @@ pub struct Cuboid {
 impl Sphere {
     /// Surface area, m².
     pub fn area(&self) -> f32 {
-        4.0 * PI * self.radius * self.radius
+        4.0 * PI * self.radius_m * self.radius_m
     }
 
     /// Closest hit with `0 < t < t_max`.
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<ShapeHit> {
-        let r = self.radius;
+        let r = self.radius_m;
         if !(r > 0.0) {
             return None;
         }
@@ -138,7 +138,7 @@ impl Sphere {
         let p = c + l;
         // Reprojection error γ₅|l| (PBR 4e §6.8.5) plus the rounding of c + l.
         let p_error = l.abs() * gamma(5) + (c.abs() + l.abs()) * gamma(1);
-        let n = (l / self.radius).normalize_or(Vec3::Y);
+        let n = (l / self.radius_m).normalize_or(Vec3::Y);
         // UVs in the sphere's own (rotated) frame.
         let lr = self.frame.to_local_vector(n);
         let mut phi = lr.z.atan2(lr.x);
@@ -148,7 +148,7 @@ impl Sphere {
         let theta = lr.y.clamp(-1.0, 1.0).acos();
         let uv = Vec2::new(phi / TAU, theta / PI) * self.uv_scale;
         // ∂p/∂u = 2π r (−sinθ sinφ, 0, sinθ cosφ) in the local frame, over uv_scale.
-        let dpdu_l = Vec3::new(-lr.z, 0.0, lr.x) * (TAU * self.radius / self.uv_scale);
+        let dpdu_l = Vec3::new(-lr.z, 0.0, lr.x) * (TAU * self.radius_m / self.uv_scale);
         let dpdu = self.frame.to_world_vector(dpdu_l);
         ShapeSurface { p, p_error, n, ns: n, uv, dpdu }
     }
@@ -189,13 +189,13 @@ impl Plane {
 impl Disc {
     /// Area, m².
     pub fn area(&self) -> f32 {
-        PI * self.radius * self.radius
+        PI * self.radius_m * self.radius_m
     }
 
     /// Closest hit with `0 < t < t_max`.
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<ShapeHit> {
-        let r = self.radius;
+        let r = self.radius_m;
         if !(r > 0.0) {
             return None;
         }
@@ -210,7 +210,7 @@ impl Disc {
     pub fn surface(&self, l: Vec3) -> ShapeSurface {
         let (p, p_error) = self.frame.to_world_point(l);
         let n = self.frame.to_world_vector(Vec3::Y).normalize();
-        let r2 = 2.0 * self.radius;
+        let r2 = 2.0 * self.radius_m;
         let uv = Vec2::new(l.x / r2 + 0.5, l.z / r2 + 0.5) * self.uv_scale;
         let dpdu = self.frame.to_world_vector(Vec3::X) * (r2 / self.uv_scale);
         ShapeSurface { p, p_error, n, ns: n, uv, dpdu }
@@ -351,10 +351,12 @@ impl Shape {
         match self {
             Shape::Sphere(s) => Some(frame_box_bounds(
                 &RigidFrame::new(s.frame.origin, Mat3::IDENTITY),
-                Vec3::splat(s.radius),
+                Vec3::splat(s.radius_m),
             )),
             Shape::Plane(_) => None,
-            Shape::Disc(s) => Some(frame_box_bounds(&s.frame, Vec3::new(s.radius, 0.0, s.radius))),
+            Shape::Disc(s) => {
+                Some(frame_box_bounds(&s.frame, Vec3::new(s.radius_m, 0.0, s.radius_m)))
+            }
             Shape::Cuboid(s) => Some(frame_box_bounds(&s.frame, s.half)),
             Shape::HeightField(s) => Some(s.bounds()),
         }
@@ -365,9 +367,9 @@ impl Shape {
         let ok = match self {
             // Validated when built.
             Shape::HeightField(_) => return false,
-            Shape::Sphere(s) => s.radius > 0.0 && s.radius.is_finite(),
+            Shape::Sphere(s) => s.radius_m > 0.0 && s.radius_m.is_finite(),
             Shape::Plane(s) => s.uv_scale > 0.0,
-            Shape::Disc(s) => s.radius > 0.0 && s.radius.is_finite(),
+            Shape::Disc(s) => s.radius_m > 0.0 && s.radius_m.is_finite(),
             Shape::Cuboid(s) => s.half.min_element() > 0.0 && s.half.is_finite(),
         };
         let frame = match self {
@@ -391,7 +393,7 @@ mod tests {
 
     #[test]
     fn sphere_hits_front_and_back() {
-        let s = Sphere { frame: frame(Vec3::new(0.0, 0.0, 5.0)), radius: 1.0, uv_scale: 1.0 };
+        let s = Sphere { frame: frame(Vec3::new(0.0, 0.0, 5.0)), radius_m: 1.0, uv_scale: 1.0 };
         let h = s.intersect(Vec3::ZERO, Vec3::Z, f32::INFINITY).expect("hit");
         assert!((h.t - 4.0).abs() < 1e-5, "t = {}", h.t);
         let h = s.intersect(Vec3::new(0.0, 0.0, 5.0), Vec3::Z, f32::INFINITY).expect("inside");
@@ -416,7 +418,7 @@ mod tests {
 
     #[test]
     fn disc_misses_outside_radius() {
-        let d = Disc { frame: frame(Vec3::ZERO), radius: 1.0, uv_scale: 1.0 };
+        let d = Disc { frame: frame(Vec3::ZERO), radius_m: 1.0, uv_scale: 1.0 };
         assert!(d.intersect(Vec3::new(0.5, 1.0, 0.5), -Vec3::Y, f32::INFINITY).is_some());
         assert!(d.intersect(Vec3::new(0.8, 1.0, 0.8), -Vec3::Y, f32::INFINITY).is_none());
     }

@@ -75,7 +75,7 @@ impl LightSet {
         for l in punctual {
             let color = Vec3::from(l.color).max(Vec3::ZERO);
             match l.kind {
-                LightKind::Directional { illuminance } => {
+                LightKind::Directional { illuminance_lux: illuminance } => {
                     let e = color * illuminance.max(0.0) * NITS_TO_RADIANCE;
                     lights.push(Light::Directional {
                         w_light: (-l.direction).normalize_or(Vec3::Y),
@@ -91,18 +91,18 @@ impl LightSet {
                     });
                     bounds.push(none);
                 }
-                LightKind::Point { intensity } => {
+                LightKind::Point { intensity_cd: intensity } => {
                     let i = color * intensity.max(0.0) * NITS_TO_RADIANCE;
                     lights.push(Light::Point {
                         p: l.position,
                         intensity: RgbIlluminantSpectrum::new(i),
-                        range: range_of(l),
+                        range_m: range_of(l),
                     });
                     power.push(luminance(i) * 4.0 * std::f32::consts::PI);
                     bounds.push(LightBounds::point(l.position, luminance(i)));
                 }
                 LightKind::Spot {
-                    intensity,
+                    intensity_cd: intensity,
                     inner_cone_rad: inner_cone,
                     outer_cone_rad: outer_cone,
                 } => {
@@ -116,7 +116,7 @@ impl LightSet {
                         cos_inner,
                         cos_outer,
                         intensity: RgbIlluminantSpectrum::new(i),
-                        range: range_of(l),
+                        range_m: range_of(l),
                     });
                     // PBR 4e §12.1.3: power of the smooth cone, ≈ the mean of both cones.
                     power.push(
@@ -193,20 +193,20 @@ impl LightSet {
             let b = match &light {
                 Light::Disc { prim, disc } => {
                     let n = geometry.shape_surface(*prim, Vec3::ZERO).ng;
-                    let r = Vec3::splat(disc.radius);
+                    let r = Vec3::splat(disc.radius_m);
                     let (l, two) = emitter_radiance(material);
                     flat_bounds(disc.frame.origin - r, disc.frame.origin + r, &[n], l, two, area)
                 }
                 Light::Sphere { sphere, .. } => {
                     // A sphere of radiance L has intensity L·πr² towards every direction.
                     let (l, _) = emitter_radiance(material);
-                    let r = Vec3::splat(sphere.radius);
+                    let r = Vec3::splat(sphere.radius_m);
                     LightBounds {
                         lo: sphere.frame.origin - r,
                         hi: sphere.frame.origin + r,
                         ..LightBounds::point(
                             sphere.frame.origin,
-                            l * std::f32::consts::PI * sphere.radius * sphere.radius,
+                            l * std::f32::consts::PI * sphere.radius_m * sphere.radius_m,
                         )
                     }
                 }

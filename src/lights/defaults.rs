@@ -67,7 +67,7 @@ pub fn default_sun_direction(camera_to_world: Mat4) -> Vec3 {
 pub fn default_sun(camera_to_world: Mat4) -> SceneLight {
     SceneLight {
         name: DEFAULT_SUN_NAME.into(),
-        kind: LightKind::Directional { illuminance: DEFAULT_SUN_LUX },
+        kind: LightKind::Directional { illuminance_lux: DEFAULT_SUN_LUX },
         color: [1.0; 3],
         position: Vec3::ZERO,
         direction: -default_sun_direction(camera_to_world),
@@ -175,7 +175,7 @@ mod tests {
 
     fn sphere(material: u32) -> ShapeInstance {
         ShapeInstance {
-            kind: ShapeKind::Sphere { radius: 1.0 },
+            kind: ShapeKind::Sphere { radius_m: 1.0 },
             transform: Mat4::IDENTITY,
             material,
             uv_scale: 1.0,
@@ -190,7 +190,7 @@ mod tests {
     fn lamp() -> SceneLight {
         SceneLight {
             name: "lamp".into(),
-            kind: LightKind::Point { intensity: 10.0 },
+            kind: LightKind::Point { intensity_cd: 10.0 },
             color: [1.0; 3],
             position: Vec3::new(0.0, 3.0, 0.0),
             direction: -Vec3::Z,

@@ -62,11 +62,11 @@ pub enum Light {
     Point {
         /// Position, m.
         p: Vec3,
-        /// Spectral intensity (W·sr⁻¹·nm⁻¹).
+        /// Spectral radiant intensity, W·sr⁻¹·nm⁻¹.
         intensity: RgbIlluminantSpectrum,
         /// Range cut-off, m, (0, ∞]: the glTF `range` with its smooth window
         /// ([`range_window`]); ∞ when the file gives none.
-        range: f32,
+        range_m: f32,
     },
     /// Spot light with the KHR_lights_punctual smooth cone falloff.
     Spot {
@@ -78,10 +78,10 @@ pub enum Light {
         cos_inner: f32,
         /// cos of the outer cone angle.
         cos_outer: f32,
-        /// Spectral intensity on the axis.
+        /// Spectral radiant intensity on the axis, W·sr⁻¹·nm⁻¹.
         intensity: RgbIlluminantSpectrum,
         /// Range cut-off, m, (0, ∞] (see `Point`).
-        range: f32,
+        range_m: f32,
     },
     /// An emissive triangle of [`SceneGeometry`], sampled uniformly by area.
     Triangle {

@@ -33,7 +33,7 @@ impl LightSet {
                 delta: true,
                 target: ShadowTarget::Infinite,
             }),
-            Light::Point { p: lp, intensity, range } => {
+            Light::Point { p: lp, intensity, range_m: range } => {
                 let d = lp - p;
                 let dist2 = d.length_squared();
                 if !(dist2 > 0.0) {
@@ -56,7 +56,7 @@ impl LightSet {
                     target: ShadowTarget::Point(lp),
                 })
             }
-            Light::Spot { p: lp, axis, cos_inner, cos_outer, intensity, range } => {
+            Light::Spot { p: lp, axis, cos_inner, cos_outer, intensity, range_m: range } => {
                 let d = lp - p;
                 let dist2 = d.length_squared();
                 if !(dist2 > 0.0) {
@@ -120,7 +120,7 @@ impl LightSet {
                 })
             }
             Light::Disc { prim, disc } => {
-                let q = crate::sampling::sample_uniform_disk_concentric(u) * disc.radius;
+                let q = crate::sampling::sample_uniform_disk_concentric(u) * disc.radius_m;
                 let sg = geometry.shape_surface(prim, Vec3::new(q.x, 0.0, q.y));
                 area_light_sample(index, p, &sg, pmf, materials, lambda)
             }

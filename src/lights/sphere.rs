@@ -33,13 +33,13 @@ fn cone_one_minus_cos(r: f32, dc2: f32) -> (f32, f32) {
 /// True when `p_ref` is outside the sphere (cone sampling applies).
 #[inline]
 fn outside(s: &Sphere, p_ref: Vec3) -> bool {
-    (p_ref - s.frame.origin).length_squared() > s.radius * s.radius * (1.0 + 1e-4)
+    (p_ref - s.frame.origin).length_squared() > s.radius_m * s.radius_m * (1.0 + 1e-4)
 }
 
 /// Sample a point of `s` as seen from `p_ref` with the 2D sample `u`.
 pub fn sample_sphere(s: &Sphere, p_ref: Vec3, u: Vec2) -> Option<SpherePointSample> {
     let c = s.frame.origin;
-    let r = s.radius;
+    let r = s.radius_m;
     if !outside(s, p_ref) {
         // Inside: uniform area sampling, converted to solid angle at p_ref.
         let n = sample_uniform_sphere(u);
@@ -80,6 +80,6 @@ pub fn sphere_pdf(s: &Sphere, p_ref: Vec3, p: Vec3, n: Vec3) -> f32 {
         let pdf = dist2 / (cos * s.area());
         return if pdf.is_finite() { pdf } else { 0.0 };
     }
-    let (_, omc_max) = cone_one_minus_cos(s.radius, (s.frame.origin - p_ref).length_squared());
+    let (_, omc_max) = cone_one_minus_cos(s.radius_m, (s.frame.origin - p_ref).length_squared());
     1.0 / (TAU * omc_max)
 }

@@ -394,7 +394,7 @@ impl MaterialTable {
             let roughness = roughness.clamp(0.0, 1.0);
             let ior = if m.ior > 0.0 && m.ior.is_finite() { m.ior } else { 1.5 };
             let eta = if front { ior } else { 1.0 / ior };
-            let thin = m.volume.is_none_or(|v| !(v.thickness > 0.0));
+            let thin = m.volume.is_none_or(|v| !(v.thickness_m > 0.0));
             let dielectric = DielectricBsdf::new(eta, roughness * roughness, base_spec, thin);
             if transmission >= 1.0 - 1e-6 {
                 Bsdf::Dielectric(dielectric)
@@ -441,7 +441,7 @@ impl MaterialTable {
 /// upper bounds of their textured values, so a zero factor rules a table out.
 fn albedo_tables_needed(m: &Material) -> (bool, bool) {
     let rough_glass = m.transmission > 0.0 && m.roughness > 0.0;
-    let thin = m.volume.is_none_or(|v| !(v.thickness > 0.0));
+    let thin = m.volume.is_none_or(|v| !(v.thickness_m > 0.0));
     (m.metallic > 0.0 || (rough_glass && thin), rough_glass && !thin)
 }
 

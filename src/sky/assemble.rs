@@ -251,7 +251,7 @@ mod tests {
     fn lamp(direction: Vec3) -> Light {
         Light {
             name: "Sun".into(),
-            kind: LightKind::Directional { illuminance: 50_000.0 },
+            kind: LightKind::Directional { illuminance_lux: 50_000.0 },
             color: [1.0; 3],
             position: Vec3::ZERO,
             direction,

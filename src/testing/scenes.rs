@@ -126,7 +126,7 @@ pub fn floor_plane(material: u32) -> ShapeInstance {
 pub fn sun(illuminance: f32, color: [f32; 3], direction: Vec3) -> Light {
     Light {
         name: "sun".into(),
-        kind: LightKind::Directional { illuminance },
+        kind: LightKind::Directional { illuminance_lux: illuminance },
         color,
         position: Vec3::ZERO,
         direction,

@@ -83,8 +83,8 @@ impl Loader<'_> {
             mat.transmission = m.transmission().map(|t| t.transmission_factor()).unwrap_or(0.0);
             mat.unlit = m.unlit();
             mat.volume = m.volume().map(|v| VolumeDesc {
-                thickness: v.thickness_factor(),
-                attenuation_distance: v.attenuation_distance(),
+                thickness_m: v.thickness_factor(),
+                attenuation_distance_m: v.attenuation_distance(),
                 attenuation_color: v.attenuation_color(),
             });
             sanitize_material(&mut mat, &mut self.scene.info.warnings);

@@ -233,8 +233,8 @@ impl<'a> Loader<'a> {
             });
         }
         let kind = match light.kind() {
-            Kind::Directional => LightKind::Directional { illuminance: intensity },
-            Kind::Point => LightKind::Point { intensity },
+            Kind::Directional => LightKind::Directional { illuminance_lux: intensity },
+            Kind::Point => LightKind::Point { intensity_cd: intensity },
             Kind::Spot { inner_cone_angle, outer_cone_angle } => {
                 let half_pi = std::f32::consts::FRAC_PI_2;
                 if !(inner_cone_angle >= 0.0
@@ -249,7 +249,7 @@ impl<'a> Loader<'a> {
                     });
                 }
                 LightKind::Spot {
-                    intensity,
+                    intensity_cd: intensity,
                     inner_cone_rad: inner_cone_angle,
                     outer_cone_rad: outer_cone_angle.min(half_pi),
                 }

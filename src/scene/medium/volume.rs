@@ -12,7 +12,7 @@ use std::sync::Arc;
 /// treated as "no attenuation"; the second value lists the fixes made (for warnings).
 pub fn volume_absorption(volume: &VolumeDesc) -> (Option<[f32; 3]>, Vec<String>) {
     let mut notes = Vec::new();
-    let d = volume.attenuation_distance;
+    let d = volume.attenuation_distance_m;
     if d == f32::INFINITY {
         return (None, notes);
     }
@@ -59,15 +59,15 @@ mod tests {
     #[test]
     fn khr_volume_absorption() {
         let v = VolumeDesc {
-            thickness: 1.0,
-            attenuation_distance: 0.5,
+            thickness_m: 1.0,
+            attenuation_distance_m: 0.5,
             attenuation_color: [0.1, 0.5, 1.0],
         };
         let (s, notes) = volume_absorption(&v);
         let want = [-(0.1f32.ln()) / 0.5, -(0.5f32.ln()) / 0.5, 0.0];
         assert_eq!(s, Some(want), "−ln(c)/d per channel");
         assert!(notes.is_empty(), "no fixes: {notes:?}");
-        let inf = VolumeDesc { attenuation_distance: f32::INFINITY, ..v };
+        let inf = VolumeDesc { attenuation_distance_m: f32::INFINITY, ..v };
         assert_eq!(volume_absorption(&inf).0, None, "infinite distance: no medium");
         let white = VolumeDesc { attenuation_color: [1.0; 3], ..v };
         assert_eq!(volume_absorption(&white).0, None, "white: no absorption");

@@ -30,10 +30,12 @@ pub struct LightSection {
     pub elevation_deg: Option<f32>,
     /// Directional alternative: azimuth from +X toward +Z, degrees.
     pub azimuth_deg: Option<f32>,
-    /// Directional: illuminance, lux, ≥ 0 (default 100 000).
-    pub illuminance: Option<f32>,
-    /// Point/spot: intensity, cd, ≥ 0 (default 1000).
-    pub intensity: Option<f32>,
+    /// Directional: illuminance, lux (lm/m²), ≥ 0 (default 100 000); TOML key `illuminance`.
+    #[serde(rename = "illuminance")]
+    pub illuminance_lux: Option<f32>,
+    /// Point/spot: luminous intensity, cd (lm/sr), ≥ 0 (default 1000); TOML key `intensity`.
+    #[serde(rename = "intensity")]
+    pub intensity_cd: Option<f32>,
     /// Point/spot: position, m. Required for those kinds.
     pub position: Option<[f32; 3]>,
     /// Spot: inner cone half-angle, degrees (default 0).
@@ -66,14 +68,14 @@ impl LightSection {
     /// As a light named "light" (assumes the section passed validation; falls back to
     /// defaults otherwise). [`load_scene_file`](super::load_scene_file) names them `light[i]`.
     pub fn to_light(&self) -> Light {
-        let intensity = self.intensity.unwrap_or(DEFAULT_INTENSITY);
+        let intensity = self.intensity_cd.unwrap_or(DEFAULT_INTENSITY);
         let kind = match self.kind {
             LightType::Directional => LightKind::Directional {
-                illuminance: self.illuminance.unwrap_or(DEFAULT_ILLUMINANCE),
+                illuminance_lux: self.illuminance_lux.unwrap_or(DEFAULT_ILLUMINANCE),
             },
-            LightType::Point => LightKind::Point { intensity },
+            LightType::Point => LightKind::Point { intensity_cd: intensity },
             LightType::Spot => LightKind::Spot {
-                intensity,
+                intensity_cd: intensity,
                 inner_cone_rad: self.inner_cone_deg.unwrap_or(0.0).to_radians(),
                 outer_cone_rad: self.outer_cone_deg.unwrap_or(DEFAULT_OUTER_CONE_DEG).to_radians(),
             },
@@ -103,11 +105,11 @@ impl LightSection {
         check_color(self.color, &format!("{key}.color"), None)?;
         match self.kind {
             LightType::Directional => {
-                not_for("intensity", self.intensity.is_some())?;
+                not_for("intensity", self.intensity_cd.is_some())?;
                 not_for("position", self.position.is_some())?;
                 not_for("inner_cone_deg", self.inner_cone_deg.is_some())?;
                 not_for("outer_cone_deg", self.outer_cone_deg.is_some())?;
-                check_nonneg(self.illuminance, &format!("{key}.illuminance"))?;
+                check_nonneg(self.illuminance_lux, &format!("{key}.illuminance"))?;
                 let angles = self.elevation_deg.is_some() || self.azimuth_deg.is_some();
                 match (self.direction, angles) {
                     (Some(_), true) => {
@@ -137,10 +139,10 @@ impl LightSection {
                 }
             }
             LightType::Point | LightType::Spot => {
-                not_for("illuminance", self.illuminance.is_some())?;
+                not_for("illuminance", self.illuminance_lux.is_some())?;
                 not_for("elevation_deg", self.elevation_deg.is_some())?;
                 not_for("azimuth_deg", self.azimuth_deg.is_some())?;
-                check_nonneg(self.intensity, &format!("{key}.intensity"))?;
+                check_nonneg(self.intensity_cd, &format!("{key}.intensity"))?;
                 let p = self
                     .position
                     .ok_or_else(|| bad("position", "required for point and spot lights".into()))?;
@@ -180,8 +182,8 @@ mod tests {
             direction: None,
             elevation_deg: Some(90.0),
             azimuth_deg: Some(0.0),
-            illuminance: None,
-            intensity: None,
+            illuminance_lux: None,
+            intensity_cd: None,
             position: None,
             inner_cone_deg: None,
             outer_cone_deg: None,

@@ -178,13 +178,13 @@ pub fn load_scene_file(path: &Path) -> Result<(SceneFile, LoadedScene), SceneErr
                         p.display()
                     ));
                 }
-                let size = match o.size.as_deref() {
+                let size = match o.size_m.as_deref() {
                     Some([x, z]) => Vec2::new(*x, *z),
                     _ => Vec2::ONE,
                 };
                 Some(ShapeKind::HeightField {
                     map: Arc::new(map),
-                    size,
+                    size_m: size,
                     height_scale: o.height_scale.unwrap_or(1.0),
                 })
             }

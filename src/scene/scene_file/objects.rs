@@ -36,10 +36,13 @@ pub enum ObjectKind {
 pub struct ObjectSection {
     /// Required.
     pub kind: ObjectKind,
-    /// Box: [x, y, z] full extents (default [1, 1, 1]); quad: [x, z] (default [1, 1]); m, > 0.
-    pub size: Option<Vec<f32>>,
-    /// Sphere and disc radius, m, > 0 (default 1).
-    pub radius: Option<f32>,
+    /// Box: [x, y, z] full extents (default [1, 1, 1]); quad and height field: [x, z]
+    /// (default [1, 1]); m, each > 0. TOML key `size`.
+    #[serde(rename = "size")]
+    pub size_m: Option<Vec<f32>>,
+    /// Sphere and disc radius, m, > 0 (default 1). TOML key `radius`.
+    #[serde(rename = "radius")]
+    pub radius_m: Option<f32>,
     /// Height field: the height map (relative to the scene file).
     pub path: Option<PathBuf>,
     /// Height field: metres per sample unit (SRTM: metres → 1; PNG: [0, 1] → the relief),
@@ -73,7 +76,7 @@ impl ObjectSection {
     /// 12 triangles are light-sampled in next-event estimation (analytic boxes are not), so
     /// a lamp panel lights the scene with little noise.
     pub fn mesh(&self) -> Option<MeshData> {
-        let s = self.size.as_deref();
+        let s = self.size_m.as_deref();
         let mut m = match self.kind {
             ObjectKind::Quad => quad_mesh(match s {
                 Some([x, z]) => Vec2::new(*x, *z),
@@ -91,17 +94,17 @@ impl ObjectSection {
 
     /// The object's analytic shape in local space, or `None` for meshed kinds.
     pub fn shape(&self) -> Option<ShapeKind> {
-        let radius = self.radius.unwrap_or(1.0);
+        let radius = self.radius_m.unwrap_or(1.0);
         Some(match self.kind {
             ObjectKind::Box if self.emits() => return None,
             ObjectKind::Box => ShapeKind::Box {
-                size: match self.size.as_deref() {
+                size_m: match self.size_m.as_deref() {
                     Some([x, y, z]) => Vec3::new(*x, *y, *z),
                     _ => Vec3::ONE,
                 },
             },
-            ObjectKind::Sphere => ShapeKind::Sphere { radius },
-            ObjectKind::Disc => ShapeKind::Disc { radius },
+            ObjectKind::Sphere => ShapeKind::Sphere { radius_m: radius },
+            ObjectKind::Disc => ShapeKind::Disc { radius_m: radius },
             ObjectKind::Plane => ShapeKind::Plane,
             ObjectKind::Quad | ObjectKind::HeightField => return None,
         })
@@ -144,7 +147,7 @@ pub(super) fn validate_object(i: usize, o: &ObjectSection) -> Result<(), K> {
     let key = format!("object[{i}]");
     check_placement(o.translation, o.rotation_deg, o.scale, &key)?;
     let kind_name = format!("{:?}", o.kind).to_lowercase();
-    if let Some(s) = &o.size {
+    if let Some(s) = &o.size_m {
         let want = match o.kind {
             ObjectKind::Box => 3,
             ObjectKind::Quad | ObjectKind::HeightField => 2,
@@ -186,13 +189,13 @@ pub(super) fn validate_object(i: usize, o: &ObjectSection) -> Result<(), K> {
             });
         }
     }
-    if hf && o.size.is_none() {
+    if hf && o.size_m.is_none() {
         return Err(K::InvalidValue {
             key: format!("{key}.size"),
             message: "a heightfield needs size = [x, z] (m)".into(),
         });
     }
-    if let Some(r) = o.radius {
+    if let Some(r) = o.radius_m {
         if !matches!(o.kind, ObjectKind::Sphere | ObjectKind::Disc) {
             return Err(K::InvalidValue {
                 key: format!("{key}.radius"),

@@ -5,20 +5,20 @@ use glam::Vec3;
 /// What kind of punctual light (KHR_lights_punctual units).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
-    /// Directional light; `illuminance` in lux (lm/m²) on a surface facing it.
+    /// Directional light; `illuminance_lux` in lux (lm/m²) on a surface facing it.
     Directional {
-        /// Illuminance, lux.
-        illuminance: f32,
+        /// Illuminance on a surface facing the light, lux (lm/m²), ≥ 0.
+        illuminance_lux: f32,
     },
-    /// Point light; `intensity` in candela (lm/sr).
+    /// Point light; `intensity_cd` in candela (lm/sr).
     Point {
-        /// Luminous intensity, cd.
-        intensity: f32,
+        /// Luminous intensity, cd (lm/sr), ≥ 0.
+        intensity_cd: f32,
     },
-    /// Spot light; `intensity` in candela; cone angles in radians (0 ≤ inner < outer ≤ π/2).
+    /// Spot light; `intensity_cd` in candela; cone angles in radians (0 ≤ inner < outer ≤ π/2).
     Spot {
-        /// Luminous intensity on the axis, cd.
-        intensity: f32,
+        /// Luminous intensity on the axis, cd (lm/sr), ≥ 0.
+        intensity_cd: f32,
         /// Inner cone angle, radians.
         inner_cone_rad: f32,
         /// Outer cone angle, radians.

@@ -140,11 +140,12 @@ pub struct Material {
 /// KHR_materials_volume parameters (absorption inside a transmissive closed mesh).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VolumeDesc {
-    /// Thickness factor, in the mesh's local units (m), ≥ 0.
-    pub thickness: f32,
-    /// Attenuation distance, m (> 0; +∞ = no absorption).
-    pub attenuation_distance: f32,
-    /// Linear RGB colour that white light becomes after `attenuation_distance`.
+    /// Thickness factor, in the mesh's local units (m), ≥ 0 (glTF `thicknessFactor`;
+    /// 0 = thin-walled).
+    pub thickness_m: f32,
+    /// Attenuation distance, m (> 0; +∞ = no absorption) (glTF `attenuationDistance`).
+    pub attenuation_distance_m: f32,
+    /// Linear RGB colour that white light becomes after `attenuation_distance_m`.
     pub attenuation_color: [f32; 3],
 }
 

@@ -53,28 +53,28 @@ pub struct MeshInstance {
 pub enum ShapeKind {
     /// Sphere about the origin, radius in m (> 0).
     Sphere {
-        /// Radius, m.
-        radius: f32,
+        /// Radius, m, > 0.
+        radius_m: f32,
     },
     /// Infinite plane y = 0, normal +Y.
     Plane,
     /// Disc in the XZ plane about the origin, normal +Y, radius in m (> 0).
     Disc {
-        /// Radius, m.
-        radius: f32,
+        /// Radius, m, > 0.
+        radius_m: f32,
     },
     /// Box about the origin, full extents in m (each > 0).
     Box {
-        /// Full extents, m.
-        size: Vec3,
+        /// Full extents, m, each > 0.
+        size_m: Vec3,
     },
-    /// Height field centred on the origin in XZ: `size` (m) is the full extent, heights
+    /// Height field centred on the origin in XZ: `size_m` is the full extent, heights
     /// are the map's samples times `height_scale` (m per sample unit), along +Y.
     HeightField {
         /// The samples.
         map: Arc<HeightMap>,
         /// Full extents [x, z], m, > 0.
-        size: Vec2,
+        size_m: Vec2,
         /// Metres per sample unit.
         height_scale: f32,
     },
