@@ -174,7 +174,7 @@ fn optically_thin_rayleigh_sky_is_single_scattering() {
         let z = atm.top_radius_m - atm.bottom_radius_m;
         let h = atm.rayleigh_scale_height_m;
         let want = brume::sky::atmosphere::solar_irradiance(l as f64)
-            * c.rayleigh_s
+            * c.rayleigh_s_per_m
             * p_r
             * h
             * (1.0 - (-z / h).exp());

@@ -91,30 +91,30 @@ pub struct Atmosphere {
 /// Rayleigh and Mie, the tent peak for ozone), m⁻¹.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Coefficients {
-    /// Rayleigh scattering (no absorption).
-    pub rayleigh_s: f64,
-    /// Mie scattering.
-    pub mie_s: f64,
-    /// Mie extinction (scattering + absorption).
-    pub mie_t: f64,
-    /// Ozone absorption.
-    pub ozone_a: f64,
+    /// Rayleigh scattering (no absorption), m⁻¹, ≥ 0.
+    pub rayleigh_s_per_m: f64,
+    /// Mie scattering, m⁻¹, ≥ 0.
+    pub mie_s_per_m: f64,
+    /// Mie extinction (scattering + absorption), m⁻¹, ≥ `mie_s_per_m`.
+    pub mie_t_per_m: f64,
+    /// Ozone absorption, m⁻¹, ≥ 0.
+    pub ozone_a_per_m: f64,
 }
 
 impl Coefficients {
     /// Scattering σ_s and extinction σ_t at `density` (Rayleigh, Mie, ozone), m⁻¹.
     #[inline]
     pub fn at(&self, density: [f64; 3]) -> (f64, f64, f64) {
-        let sr = self.rayleigh_s * density[0];
-        let sm = self.mie_s * density[1];
-        let st = sr + self.mie_t * density[1] + self.ozone_a * density[2];
+        let sr = self.rayleigh_s_per_m * density[0];
+        let sm = self.mie_s_per_m * density[1];
+        let st = sr + self.mie_t_per_m * density[1] + self.ozone_a_per_m * density[2];
         (sr, sm, st)
     }
 
     /// Optical depth of column densities `col` (m, from [`Atmosphere::column_densities`]).
     #[inline]
     pub fn optical_depth(&self, col: [f64; 3]) -> f64 {
-        self.rayleigh_s * col[0] + self.mie_t * col[1] + self.ozone_a * col[2]
+        self.rayleigh_s_per_m * col[0] + self.mie_t_per_m * col[1] + self.ozone_a_per_m * col[2]
     }
 }
 
@@ -213,7 +213,12 @@ impl Atmosphere {
             self.mie_angstrom_beta / self.mie_scale_height_m * l_um.powf(-self.mie_angstrom_alpha);
         let mie_s = mie_t * self.mie_single_scattering_albedo;
         let ozone_a = self.ozone_peak_density_per_m3() * ozone_cross_section_m2(lambda_nm);
-        Coefficients { rayleigh_s, mie_s, mie_t, ozone_a }
+        Coefficients {
+            rayleigh_s_per_m: rayleigh_s,
+            mie_s_per_m: mie_s,
+            mie_t_per_m: mie_t,
+            ozone_a_per_m: ozone_a,
+        }
     }
 
     /// Relative densities (Rayleigh, Mie, ozone), each in [0, 1], at altitude `h` (m; values
@@ -330,10 +335,10 @@ mod tests {
         // 3.996e-6, extinction 4.44e-6, ozone at peak 1.8809e-6 (7 digits printed).
         let c = Atmosphere::earth().coefficients(550.0);
         for (got, want) in [
-            (c.rayleigh_s, 1.355776e-5),
-            (c.mie_s, 3.996e-6),
-            (c.mie_t, 4.44e-6),
-            (c.ozone_a, 1.8809e-6),
+            (c.rayleigh_s_per_m, 1.355776e-5),
+            (c.mie_s_per_m, 3.996e-6),
+            (c.mie_t_per_m, 4.44e-6),
+            (c.ozone_a_per_m, 1.8809e-6),
         ] {
             assert!((got / want - 1.0).abs() < 1e-4, "{got} vs {want}");
         }

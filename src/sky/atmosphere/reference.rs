@@ -121,7 +121,9 @@ impl Tracer<'_> {
         let t_min = (-p.dot(d)).clamp(0.0, t_end);
         let h_min = (p + d * t_min).length() - self.atm.bottom_radius_m;
         let dens = self.atm.densities(h_min.max(0.0));
-        self.coef.rayleigh_s * dens[0] + self.coef.mie_t * dens[1] + self.coef.ozone_a
+        self.coef.rayleigh_s_per_m * dens[0]
+            + self.coef.mie_t_per_m * dens[1]
+            + self.coef.ozone_a_per_m
     }
 
     /// Ratio-tracking transmittance from `p` to the top along the sun direction.

@@ -294,9 +294,9 @@ mod tests {
         // form (see mod.rs), 1e-4 (f32 storage).
         let c = atm.coefficients(550.0);
         let z = 60_000.0f64;
-        let tau = c.rayleigh_s * 8000.0 * (1.0 - (-z / 8000.0f64).exp())
-            + c.mie_t * 1200.0 * (1.0 - (-z / 1200.0f64).exp())
-            + c.ozone_a * 15_000.0;
+        let tau = c.rayleigh_s_per_m * 8000.0 * (1.0 - (-z / 8000.0f64).exp())
+            + c.mie_t_per_m * 1200.0 * (1.0 - (-z / 1200.0f64).exp())
+            + c.ozone_a_per_m * 15_000.0;
         let want = solar_irradiance(550.0) * (-tau).exp();
         assert!((s.irradiance(550.0) as f64 / want - 1.0).abs() < 1e-4, "{}", s.irradiance(550.0));
         // ∫ L μ dμ by a 2000-point midpoint rule equals the stored moment: 1e-3 (limb curve).
