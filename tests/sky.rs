@@ -538,7 +538,7 @@ fn sky_table_sampling_chi2_normalisation_and_inversion() {
         // smooth (∝ 1/sin θ) inside every harness cell, so GL3 quadrature is exact to ~1e-9
         // instead of straddling discontinuities (the reason for breaking the odd-resolution rule).
         let table = SkyTable::new(&model, 128, 64);
-        let domain = SphereDomain { n_theta: 64, n_phi: 128, theta_max: PI };
+        let domain = SphereDomain { n_theta: 64, n_phi: 128, theta_max_rad: PI };
         let cfg = Chi2Config { n_samples: 1_000_000, n_tests: 3, ires: 2, ..Chi2Config::default() };
         let res = run_chi2(
             &format!("sky_table_{name}"),

@@ -32,9 +32,9 @@ pub struct LightBounds {
     /// θe = π/2).
     pub cos_theta_e: f32,
     /// θo in radians, [0, π] (kept beside its cosine: the build's cone unions need it).
-    pub theta_o: f32,
+    pub theta_o_rad: f32,
     /// θe in radians, [0, π/2].
-    pub theta_e: f32,
+    pub theta_e_rad: f32,
     /// Emits on both sides of its normals.
     pub two_sided: bool,
 }
@@ -49,8 +49,8 @@ impl LightBounds {
             w: Vec3::Z,
             cos_theta_o: -1.0,
             cos_theta_e: 0.0,
-            theta_o: PI,
-            theta_e: 0.5 * PI,
+            theta_o_rad: PI,
+            theta_e_rad: 0.5 * PI,
             two_sided: false,
         }
     }
@@ -59,7 +59,14 @@ impl LightBounds {
     /// emission spread `theta_e` beyond it (radians).
     pub fn with_cone(self, w: Vec3, theta_o: f32, theta_e: f32) -> Self {
         let (theta_o, theta_e) = (theta_o.clamp(0.0, PI), theta_e.clamp(0.0, 0.5 * PI));
-        Self { w, theta_o, theta_e, cos_theta_o: theta_o.cos(), cos_theta_e: theta_e.cos(), ..self }
+        Self {
+            w,
+            theta_o_rad: theta_o,
+            theta_e_rad: theta_e,
+            cos_theta_o: theta_o.cos(),
+            cos_theta_e: theta_e.cos(),
+            ..self
+        }
     }
 
     /// A flat emitter: box `lo`..`hi`, intensity bound `phi`, normal `n`, Lambertian.
@@ -95,22 +102,22 @@ impl LightBounds {
         if b.phi <= 0.0 {
             return *self;
         }
-        let same = self.w == b.w && self.theta_o == b.theta_o;
+        let same = self.w == b.w && self.theta_o_rad == b.theta_o_rad;
         let (w, theta_o) = if same {
-            (self.w, self.theta_o)
+            (self.w, self.theta_o_rad)
         } else {
-            cone_union((self.w, self.theta_o), (b.w, b.theta_o))
+            cone_union((self.w, self.theta_o_rad), (b.w, b.theta_o_rad))
         };
-        let theta_e = self.theta_e.max(b.theta_e);
+        let theta_e = self.theta_e_rad.max(b.theta_e_rad);
         Self {
             lo: self.lo.min(b.lo),
             hi: self.hi.max(b.hi),
             phi: self.phi + b.phi,
             w,
             cos_theta_o: if same { self.cos_theta_o } else { theta_o.cos() },
-            cos_theta_e: if theta_e == self.theta_e { self.cos_theta_e } else { b.cos_theta_e },
-            theta_o,
-            theta_e,
+            cos_theta_e: if theta_e == self.theta_e_rad { self.cos_theta_e } else { b.cos_theta_e },
+            theta_o_rad: theta_o,
+            theta_e_rad: theta_e,
             two_sided: self.two_sided || b.two_sided,
         }
     }
@@ -243,7 +250,7 @@ impl LightBounds {
     /// The orientation measure M_Ω of the cone (θo, θe) (Conty Estevez & Kulla 2018, eq. 1):
     /// the cosine-weighted solid angle the cluster emits into; used by the build's cost.
     pub fn orientation_measure(&self) -> f32 {
-        let (theta_o, theta_e) = (self.theta_o, self.theta_e);
+        let (theta_o, theta_e) = (self.theta_o_rad, self.theta_e_rad);
         let theta_w = (theta_o + theta_e).min(PI);
         let (sin_o, cos_o) =
             ((1.0 - self.cos_theta_o * self.cos_theta_o).max(0.0).sqrt(), self.cos_theta_o);

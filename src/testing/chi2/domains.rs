@@ -68,7 +68,7 @@ pub struct SphereDomain {
     /// Cells in φ (odd).
     pub n_phi: usize,
     /// Polar extent in radians (π for the whole sphere).
-    pub theta_max: f64,
+    pub theta_max_rad: f64,
 }
 
 impl SphereDomain {
@@ -81,7 +81,7 @@ impl SphereDomain {
     /// "outside" and fail the test.
     pub fn cap(res: usize, theta_max: f64) -> Self {
         let res = res.max(1);
-        Self { n_theta: res, n_phi: (2 * res).saturating_sub(1).max(1), theta_max }
+        Self { n_theta: res, n_phi: (2 * res).saturating_sub(1).max(1), theta_max_rad: theta_max }
     }
 
     /// (θ, φ) of a direction in f64, with θ from atan2 (precise for tiny angles).
@@ -115,15 +115,16 @@ impl Domain for SphereDomain {
     }
     fn cell_of(&self, p: &Vec3) -> Option<usize> {
         let (theta, phi) = Self::angles(*p);
-        if theta > self.theta_max {
+        if theta > self.theta_max_rad {
             return None;
         }
-        let it = ((theta / self.theta_max * self.n_theta as f64) as usize).min(self.n_theta - 1);
+        let it =
+            ((theta / self.theta_max_rad * self.n_theta as f64) as usize).min(self.n_theta - 1);
         let ip = ((phi / TAU * self.n_phi as f64) as usize).min(self.n_phi - 1);
         Some(it * self.n_phi + ip)
     }
     fn integrate_cells<F: Fn(&Vec3) -> f64>(&self, pdf: &F, ires: usize) -> Vec<f64> {
-        let (dt, dp) = (self.theta_max / self.n_theta as f64, TAU / self.n_phi as f64);
+        let (dt, dp) = (self.theta_max_rad / self.n_theta as f64, TAU / self.n_phi as f64);
         let mut out = Vec::with_capacity(self.n_cells());
         for it in 0..self.n_theta {
             for ip in 0..self.n_phi {
@@ -137,7 +138,7 @@ impl Domain for SphereDomain {
     }
     fn cell_label(&self, i: usize) -> String {
         let (it, ip) = (i / self.n_phi, i % self.n_phi);
-        let (dt, dp) = (self.theta_max / self.n_theta as f64, TAU / self.n_phi as f64);
+        let (dt, dp) = (self.theta_max_rad / self.n_theta as f64, TAU / self.n_phi as f64);
         format!(
             "theta=[{:.5};{:.5}] phi=[{:.5};{:.5}]",
             it as f64 * dt,
