@@ -26,7 +26,9 @@ const B: f32 = 1.0;
 fn sun() -> Light {
     Light {
         name: "sun".into(),
-        kind: LightKind::Directional { illuminance: std::f32::consts::PI * B / NITS_TO_RADIANCE },
+        kind: LightKind::Directional {
+            illuminance_lux: std::f32::consts::PI * B / NITS_TO_RADIANCE,
+        },
         color: [1.0; 3],
         position: Vec3::ZERO,
         direction: -Vec3::Y,
