@@ -9,11 +9,11 @@
 use brume::app::{GroundMode, RenderSettings};
 use brume::camera::Camera;
 use brume::material::NITS_TO_RADIANCE;
-use brume::scene::{Light, LightKind, LoadedScene, Material, MeshData};
+use brume::scene::{Light, LoadedScene, Material, MeshData};
 use brume::testing::moments::{luminances, mean_and_se};
 use brume::testing::render::TestRender;
-use brume::testing::scenes::{lambert, scene};
-use glam::{Vec2, Vec3};
+use brume::testing::scenes::{self, lambert, scene};
+use glam::Vec3;
 use std::process::Command;
 
 const W: u32 = 32;
@@ -24,40 +24,13 @@ const B: f32 = 1.0;
 /// The sun: straight down, white, illuminance chosen so its irradiance on the ground in
 /// film units equals the uniform background's `πB` (lux × NITS_TO_RADIANCE = film units).
 fn sun() -> Light {
-    Light {
-        name: "sun".into(),
-        kind: LightKind::Directional {
-            illuminance_lux: std::f32::consts::PI * B / NITS_TO_RADIANCE,
-        },
-        color: [1.0; 3],
-        position: Vec3::ZERO,
-        direction: -Vec3::Y,
-        range_m: None,
-    }
+    scenes::sun(std::f32::consts::PI * B / NITS_TO_RADIANCE, [1.0; 3], -Vec3::Y)
 }
 
 /// An opaque, double-sided disc (a 256-gon, whose area is the circle's to 1e-4) of radius
 /// `r` at height `h`, normal −Y.
 fn disc(r: f32, h: f32, material: u32) -> MeshData {
-    let n = 256;
-    let mut positions = Vec::new();
-    for i in 0..n {
-        let a = |k: u32| 2.0 * std::f32::consts::PI * k as f32 / n as f32;
-        let p = |t: f32| Vec3::new(r * t.cos(), h, r * t.sin());
-        positions.extend([Vec3::new(0.0, h, 0.0), p(a(i)), p(a(i + 1))]);
-    }
-    let count = positions.len();
-    MeshData {
-        name: "disc".into(),
-        positions,
-        normals: vec![-Vec3::Y; count],
-        uvs: vec![Vec2::ZERO; count],
-        tangents: vec![],
-        uvs1: vec![],
-        colors: vec![],
-        indices: (0..count as u32).collect(),
-        material,
-    }
+    scenes::disc_fan(r, h, material)
 }
 
 fn occluder_material() -> Material {

@@ -134,6 +134,29 @@ pub fn sun(illuminance: f32, color: [f32; 3], direction: Vec3) -> Light {
     }
 }
 
+/// A horizontal disc of radius `r` (m) at height `h` (m), facing −Y: a fan of 256
+/// triangles around its centre (its area is the circle's to 1e-4), of `material`. An
+/// occluder under a sun straight above casts an umbra of exactly its own size.
+pub fn disc_fan(r: f32, h: f32, material: u32) -> MeshData {
+    let n = 256;
+    let mut positions = Vec::new();
+    for i in 0..n {
+        let a = |k: u32| 2.0 * std::f32::consts::PI * k as f32 / n as f32;
+        let p = |t: f32| Vec3::new(r * t.cos(), h, r * t.sin());
+        positions.extend([Vec3::new(0.0, h, 0.0), p(a(i)), p(a(i + 1))]);
+    }
+    let count = positions.len();
+    MeshData {
+        name: "disc".into(),
+        positions,
+        normals: vec![-Vec3::Y; count],
+        uvs: vec![glam::Vec2::ZERO; count],
+        indices: (0..count as u32).collect(),
+        material,
+        ..MeshData::default()
+    }
+}
+
 /// A scene from meshes (identity transforms) and materials.
 pub fn scene(meshes: Vec<MeshData>, materials: Vec<Material>) -> LoadedScene {
     LoadedScene {
