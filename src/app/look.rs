@@ -49,7 +49,7 @@ pub struct DefaultLook {
     pub notes: DefaultLookNotes,
 }
 
-/// The notes [`apply_default_look`] wrote, kept so [`withdraw_default_look`] can take them
+/// The notes `apply_default_look` wrote, kept so `withdraw_default_look` can take them
 /// back without matching note text.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DefaultLookNotes {
