@@ -128,32 +128,13 @@ impl LightBounds {
     ///
     /// Conservative: it is positive wherever a light inside could contribute (the angles
     /// are widened by the half-angle θb the box subtends from `p`), so sampling by it is
-    /// unbiased. Inside the bounding sphere the distance is clamped to its radius.
+    /// unbiased. Inside the bounding sphere the distance is clamped to its radius. (Light
+    /// selection weighs an isotropic point by the cheaper exact form in
+    /// `LightContext::point_importance`, which equals this for a box of size 0.)
     #[inline]
     pub fn importance(&self, p: Vec3, n: Vec3, two_sided_receiver: bool) -> f32 {
         if !(self.phi > 0.0) {
             return 0.0;
-        }
-        if self.is_isotropic_point() {
-            // An isotropic point (most lamps): I/d² times the receiver's cosine, what the
-            // general bound below gives for a box of size 0, with less work.
-            let d = self.lo - p;
-            let len2 = d.length_squared();
-            if !(len2 > 0.0) {
-                return f32::MAX;
-            }
-            let mut imp = self.phi / len2;
-            if n != Vec3::ZERO {
-                let mut cos_i = n.dot(d) / len2.sqrt();
-                if two_sided_receiver {
-                    cos_i = cos_i.abs();
-                }
-                if !(cos_i > 0.0) {
-                    return 0.0;
-                }
-                imp *= cos_i.min(1.0);
-            }
-            return imp;
         }
         let r2 = self.radius2();
         let d = p - self.centre();

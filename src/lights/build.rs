@@ -402,8 +402,17 @@ impl LightSet {
                 _ => None,
             })
             .collect();
+        // The sky's sun when it is a light, else the first directional light.
+        let sky_sun = sun_index.and(sky.as_ref()).and_then(|s| s.sun.as_ref());
+        let sun_direction = sky_sun.map(|s| s.direction()).or_else(|| {
+            lights.iter().find_map(|l| match l {
+                Light::Directional { w_light, .. } => Some(*w_light),
+                _ => None,
+            })
+        });
         Self {
             lamps,
+            sun_direction,
             lights,
             selector,
             sampler,

@@ -184,6 +184,8 @@ pub struct LightSet {
     has_positional: bool,
     /// Point and spot lights: (position, intensity as film luminance).
     lamps: Vec<(Vec3, f32)>,
+    /// See [`LightSet::sun_direction`].
+    sun_direction: Option<Vec3>,
 }
 
 impl LightSet {
@@ -424,16 +426,10 @@ impl LightSet {
 
     /// Unit direction towards the sky's sun (when it is a light), else towards the first
     /// directional light.
+    /// (Found once at build: medium vertices ask for it.)
+    #[inline]
     pub fn sun_direction(&self) -> Option<Vec3> {
-        if let (Some(sky), Some(_)) = (&self.sky, self.sun_index) {
-            if let Some(sun) = &sky.sun {
-                return Some(sun.direction());
-            }
-        }
-        self.lights.iter().find_map(|l| match l {
-            Light::Directional { w_light, .. } => Some(*w_light),
-            _ => None,
-        })
+        self.sun_direction
     }
 
     /// True when the scene has a point or spot light.
