@@ -5,7 +5,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::tracer::{LAMP_GUIDE_SHARE, SceneView, Tracer};
+use super::tracer::{LAMP_GUIDE_SHARE, SUN_GUIDE_SHARE, SceneView, Tracer};
 use crate::bsdf::Bsdf;
 use crate::geometry::{Ray, spawn_ray, spawn_ray_between, spawn_ray_to};
 use crate::lights::{LightContext, SegmentContext, ShadowTarget};
@@ -36,8 +36,9 @@ pub(super) enum Scatter<'a> {
 pub(super) enum Guide {
     /// Uniform in the polar angle about the unit direction towards the nearest lamp.
     Lamp(Vec3),
-    /// A Henyey–Greenstein lobe of mean cosine `g` about the unit direction towards the sun.
-    Sun { axis: Vec3, g: f32, share: f32 },
+    /// A Henyey–Greenstein lobe of mean cosine `g` about the unit direction towards the sun
+    /// (see [`SUN_GUIDE_SHARE`]).
+    Sun { axis: Vec3, g: f32 },
 }
 
 impl Scatter<'_> {
@@ -74,8 +75,9 @@ pub(super) fn volume_direction_pdf(
         Some(Guide::Lamp(axis)) => {
             (1.0 - LAMP_GUIDE_SHARE) * p + LAMP_GUIDE_SHARE * uniform_angle_pdf(axis, wi)
         }
-        Some(Guide::Sun { axis, g, share }) => {
-            (1.0 - share) * p + share * crate::media::henyey_greenstein(axis.dot(wi), g)
+        Some(Guide::Sun { axis, g }) => {
+            (1.0 - SUN_GUIDE_SHARE) * p
+                + SUN_GUIDE_SHARE * crate::media::henyey_greenstein(axis.dot(wi), g)
         }
         None => p,
     }

@@ -69,7 +69,8 @@ pub(super) fn scatter_in_medium<const MEDIA: bool>(
         t: (p - seg.o).dot(seg.d),
         sigma_s,
     });
-    let ctx = LightContext::medium(p).with_phase(seg.d, phase.mean_cosine());
+    let g = phase.mean_cosine();
+    let ctx = LightContext::medium(p).with_phase(seg.d, g);
     let lamp = if settings.lamp_guiding {
         t.scene.lights.nearest_lamp(p).and_then(|q| {
             let axis = (q - p).normalize_or_zero();
@@ -79,10 +80,8 @@ pub(super) fn scatter_in_medium<const MEDIA: bool>(
         None
     };
     let guide = lamp.or_else(|| {
-        let g = phase.mean_cosine();
         if settings.sun_guiding && g >= SUN_GUIDE_MIN_G {
-            let share = SUN_GUIDE_SHARE;
-            t.scene.lights.sun_direction().map(|axis| Guide::Sun { axis, g, share })
+            t.scene.lights.sun_direction().map(|axis| Guide::Sun { axis, g })
         } else {
             None
         }
@@ -96,7 +95,7 @@ pub(super) fn scatter_in_medium<const MEDIA: bool>(
         Some(Guide::Lamp(axis)) if u_guide < LAMP_GUIDE_SHARE => {
             Some(sample_uniform_angle(axis, u_dir))
         }
-        Some(Guide::Sun { axis, g, share }) if u_guide < share => {
+        Some(Guide::Sun { axis, g }) if u_guide < SUN_GUIDE_SHARE => {
             Some(crate::media::sample_henyey_greenstein(-axis, g, u_dir))
         }
         _ => phase.sample(wo, u_dir).map(|ps| ps.wi),
